@@ -69,7 +69,7 @@ STUDENT := _build/student
 student: $(STAMP)
 	test -d _build/jupyter_execute/notebooks || $(BIN)/jupyter-book build . $(BOOK_FLAGS)
 	$(BIN)/surfrec student --notebooks notebooks --out $(STUDENT)/notebooks
-	$(BIN)/python -m surfrec_edu.editions book . _build/jupyter_execute/notebooks $(STUDENT)/src
+	$(BIN)/python -m surfrec_edu.course.editions book . _build/jupyter_execute/notebooks $(STUDENT)/src
 	$(BIN)/jupyter-book build $(STUDENT)/src --path-output $(STUDENT) $(BOOK_FLAGS)
 	rm -rf $(STUDENT)/html && mv $(STUDENT)/_build/html $(STUDENT)/html
 	@echo "Student notebooks: $(STUDENT)/notebooks; student book: file://$(CURDIR)/$(STUDENT)/html/index.html"

@@ -26,7 +26,9 @@ import time
 import numpy as np
 import scipy
 
-from surfrec_edu import ball_pivoting, datasets, mesh, normals
+from surfrec_edu import datasets
+from surfrec_edu.foundations import mesh, normals
+from surfrec_edu.implicit import ball_pivoting
 
 
 def load(spec):

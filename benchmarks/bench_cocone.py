@@ -27,8 +27,10 @@ import time
 import numpy as np
 import scipy
 
-from surfrec_edu import cocone, datasets, manifold, mesh, voronoi
-from surfrec_edu.medial_axis import poles
+from surfrec_edu import datasets
+from surfrec_edu.foundations import mesh, voronoi
+from surfrec_edu.voronoi_surfaces import cocone, manifold
+from surfrec_edu.curves.medial_axis import poles
 
 
 def load(spec):

@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from surfrec_edu import comparison, crust3d, datasets
+from surfrec_edu import comparison, datasets
+from surfrec_edu.voronoi_surfaces import crust3d
 
 SAVED = Path(__file__).resolve().parent / "results" / "comparison.json"
 

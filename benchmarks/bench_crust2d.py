@@ -32,7 +32,8 @@ import time
 import numpy as np
 from scipy.spatial import Delaunay, Voronoi
 
-from surfrec_edu import crust2d, datasets
+from surfrec_edu import datasets
+from surfrec_edu.curves import crust2d
 
 
 def curve_samples(n, seed=0):

@@ -31,8 +31,10 @@ import numpy as np
 import scipy
 from scipy.spatial import Delaunay
 
-from surfrec_edu import cocone, crust3d, datasets, mesh, voronoi
-from surfrec_edu.medial_axis import poles
+from surfrec_edu import datasets
+from surfrec_edu.foundations import mesh, voronoi
+from surfrec_edu.voronoi_surfaces import cocone, crust3d
+from surfrec_edu.curves.medial_axis import poles
 
 
 def load(spec):

@@ -25,8 +25,10 @@ import time
 
 import numpy as np
 
-from surfrec_edu import datasets, hoppe, mesh, normals
-from surfrec_edu.marching_cubes import marching_cubes
+from surfrec_edu import datasets
+from surfrec_edu.foundations import mesh, normals
+from surfrec_edu.implicit import hoppe
+from surfrec_edu.scans.marching_cubes import marching_cubes
 
 
 def timed(func):

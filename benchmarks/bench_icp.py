@@ -48,8 +48,8 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from surfrec_edu import datasets
-from surfrec_edu.icp import icp, rotation_angle, transform_points
-from surfrec_edu.range_images import RangeImage
+from surfrec_edu.scans.icp import icp, rotation_angle, transform_points
+from surfrec_edu.scans.range_images import RangeImage
 
 
 CPU = {}      # process CPU time (all threads) of the last call of each timed function

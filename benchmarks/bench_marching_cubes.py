@@ -25,7 +25,7 @@ import tracemalloc
 
 import numpy as np
 
-from surfrec_edu.marching_cubes import marching_cubes
+from surfrec_edu.scans.marching_cubes import marching_cubes
 
 
 def sphere_field(n, radius=0.7):

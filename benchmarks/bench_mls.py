@@ -23,7 +23,9 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from surfrec_edu import datasets, hoppe, mesh, mls, normals
+from surfrec_edu import datasets
+from surfrec_edu.foundations import mesh, normals
+from surfrec_edu.implicit import hoppe, mls
 
 
 def timed(func):

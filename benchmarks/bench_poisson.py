@@ -21,7 +21,9 @@ import time
 
 import numpy as np
 
-from surfrec_edu import datasets, mesh, normals, poisson
+from surfrec_edu import datasets
+from surfrec_edu.foundations import mesh, normals
+from surfrec_edu.implicit import poisson
 
 
 def merged_scans():

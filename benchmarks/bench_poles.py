@@ -19,8 +19,9 @@ import json
 import statistics
 import time
 
-from surfrec_edu import datasets, voronoi
-from surfrec_edu.medial_axis import poles
+from surfrec_edu import datasets
+from surfrec_edu.foundations import voronoi
+from surfrec_edu.curves.medial_axis import poles
 
 
 def load(spec):

@@ -42,7 +42,9 @@ import numpy as np
 import scipy
 from scipy.spatial import ConvexHull
 
-from surfrec_edu import datasets, mesh, powercrust, voronoi
+from surfrec_edu import datasets
+from surfrec_edu.foundations import mesh, voronoi
+from surfrec_edu.voronoi_surfaces import powercrust
 
 
 STRETCH = [[1.25, 0.15, 0.0], [0.0, 0.85, 0.1], [0.0, 0.0, 1.0]]

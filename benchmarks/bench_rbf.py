@@ -25,7 +25,8 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from surfrec_edu import datasets, rbf
+from surfrec_edu import datasets
+from surfrec_edu.implicit import rbf
 
 SIZES = (1000, 2000, 5000, 10000, 20000, 40000)
 

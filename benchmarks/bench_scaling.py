@@ -60,7 +60,7 @@ def _measure(kind, size):
         call()
         seconds = time.perf_counter() - start
     elif kind == "marching_cubes":
-        from surfrec_edu import marching_cubes
+        from surfrec_edu.scans import marching_cubes
 
         axis = np.linspace(-1.2, 1.2, size, dtype=np.float32)
         x, y, z = np.meshgrid(axis, axis, axis, indexing="ij", sparse=True)
@@ -69,7 +69,8 @@ def _measure(kind, size):
         marching_cubes.marching_cubes(volume, 0.0)
         seconds = time.perf_counter() - start
     elif kind == "vrip":
-        from surfrec_edu import datasets, vrip
+        from surfrec_edu import datasets
+        from surfrec_edu.scans import vrip
 
         scans = datasets.load_bunny_scans(aligned=True)
         start = time.perf_counter()

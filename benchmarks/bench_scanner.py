@@ -31,7 +31,9 @@ import time
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
-from surfrec_edu import datasets, normals, range_images, scanner
+from surfrec_edu import datasets
+from surfrec_edu.foundations import normals
+from surfrec_edu.scans import range_images, scanner
 
 
 def once(func):

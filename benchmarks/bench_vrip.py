@@ -30,7 +30,9 @@ import time
 
 import numpy as np
 
-from surfrec_edu import datasets, mesh, vrip
+from surfrec_edu import datasets
+from surfrec_edu.foundations import mesh
+from surfrec_edu.scans import vrip
 
 
 def open3d_inputs(maps, distance=10.0):

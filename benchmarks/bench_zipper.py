@@ -28,7 +28,9 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from surfrec_edu import datasets, mesh, range_images, zipper
+from surfrec_edu import datasets
+from surfrec_edu.foundations import mesh
+from surfrec_edu.scans import range_images, zipper
 
 
 def timed(func):

@@ -13,6 +13,9 @@ except ImportError:  # not on Windows: no address-space limit to read
 import numpy as np
 
 __all__ = [
+    "as_integer",
+    "as_number",
+    "as_positive",
     "as_points",
     "as_faces",
     "as_edges",
@@ -38,6 +41,110 @@ def _as_numeric_array(values, name):
     ):
         raise TypeError(f"{name} must hold real numbers, got dtype {array.dtype}")
     return array
+
+
+def as_integer(value, name, *, minimum=None, maximum=None):
+    """Check a whole number (a count, a grid size, a ``k``) and return it.
+
+    Parameters
+    ----------
+    value : int
+        A Python or NumPy integer; ``bool`` and floats are refused, even
+        ``3.0``, so that a count is never silently truncated.
+    name : str
+        The argument's name, for the messages.
+    minimum, maximum : int, optional
+        Inclusive bounds.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not an integer.
+    ValueError
+        If it lies outside ``[minimum, maximum]``.
+
+    Examples
+    --------
+    >>> as_integer(np.int64(12), "k", minimum=3)
+    12
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+    value = int(value)
+    if minimum is not None and value < minimum:
+        raise ValueError(f"{name} must be at least {minimum}, got {value}")
+    if maximum is not None and value > maximum:
+        raise ValueError(f"{name} must be at most {maximum}, got {value}")
+    return value
+
+
+def as_number(value, name, *, low=None, high=None, low_open=False, high_open=False):
+    """Check one finite real number, optionally inside an interval, and return it.
+
+    Parameters
+    ----------
+    value : float
+        A Python or NumPy real number (not a ``bool``, a string or an array).
+    name : str
+        The argument's name, for the messages.
+    low, high : float, optional
+        The interval's ends; ``low_open`` / ``high_open`` exclude them.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a real number.
+    ValueError
+        If it is NaN, infinite or outside the interval.
+
+    Examples
+    --------
+    >>> as_number(0.5, "theta", low=0, high=np.pi / 2, low_open=True)
+    0.5
+    """
+    if isinstance(value, (bool, np.bool_, str, bytes)) or not np.isscalar(value) \
+            or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
+    value = float(value)
+    if not np.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value}")
+    below = low is not None and (value <= low if low_open else value < low)
+    above = high is not None and (value >= high if high_open else value > high)
+    if below or above:
+        interval = (("(" if low_open else "[") + ("-inf" if low is None else f"{low:g}") + ", "
+                    + ("inf" if high is None else f"{high:g}") + (")" if high_open else "]"))
+        raise ValueError(f"{name} must lie in {interval}, got {value}")
+    return value
+
+
+def as_positive(value, name, *, allow_none=False):
+    """Check one positive finite number (a radius, a distance, a scale).
+
+    ``None`` is returned unchanged when ``allow_none`` (an argument whose
+    default the data decides).
+
+    Examples
+    --------
+    >>> as_positive(2, "radius")
+    2.0
+    """
+    if value is None and allow_none:
+        return None
+    if isinstance(value, (bool, np.bool_, str, bytes)) or not np.isscalar(value) \
+            or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a positive number, got {type(value).__name__}")
+    value = float(value)
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a positive finite number, got {value}")
+    return value
 
 
 def as_points(points, *, dim=None, min_points=1, name="points"):

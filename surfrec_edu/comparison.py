@@ -5,7 +5,7 @@ Stanford bunny, a noisy sample, an undersampled one and a shape with sharp
 edges, each with its truth. :func:`evaluate` measures a reconstruction
 against the truth (Hausdorff and Chamfer distances relative to the bounding
 box diagonal, closed, manifold, genus, holes, triangle quality, samples
-used) and :func:`compare` runs every method of :data:`surfrec_edu.cli.METHODS`
+used) and :func:`compare` runs every method of :data:`surfrec_edu.methods.METHODS`
 on every case, timing each.
 
 Examples
@@ -21,7 +21,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import cli, datasets, mesh
+from . import datasets
+from .methods import METHODS, reconstruct
+from .foundations import mesh
 
 __all__ = ["Case", "SIZES", "standard_cases", "distance_to_truth", "evaluate", "compare", "CRUST_1998"]
 
@@ -224,7 +226,7 @@ def compare(cases, methods=None, *, options=None, samples=20_000):
     ----------
     cases : list of Case
     methods : list of str, optional
-        Keys of :data:`surfrec_edu.cli.METHODS`; default: every available one.
+        Keys of :data:`surfrec_edu.methods.METHODS`; default: every available one.
     options : dict, optional
         ``{method: {keyword: value}}`` passed to the method.
     samples : int, optional
@@ -238,7 +240,7 @@ def compare(cases, methods=None, *, options=None, samples=20_000):
         :func:`evaluate`.
     """
     if methods is None:
-        methods = [name for name, m in cli.METHODS.items() if m.available()]
+        methods = [name for name, m in METHODS.items() if m.available()]
     options = options or {}
     rows = []
     for case in cases:
@@ -246,7 +248,7 @@ def compare(cases, methods=None, *, options=None, samples=20_000):
             row = {"case": case.name, "method": name, "error": None}
             start = time.perf_counter()
             try:
-                vertices, faces = cli.reconstruct(
+                vertices, faces = reconstruct(
                     case.points, name, normals=case.normals, **options.get(name, {}))
             except ValueError as error:
                 row.update(seconds=time.perf_counter() - start,

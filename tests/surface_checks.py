@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from surfrec_edu import datasets
-from surfrec_edu import marching_cubes as mc
-from surfrec_edu import mesh
+from surfrec_edu.scans import marching_cubes as mc
+from surfrec_edu.foundations import mesh
 
 
 def true_surface_points(surface, resolution=96):

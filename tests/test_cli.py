@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from surfrec_edu import cli, datasets, io, mesh
+from surfrec_edu import cli, datasets, methods
+from surfrec_edu.foundations import io, mesh
 
 
 @pytest.fixture
@@ -87,14 +88,14 @@ def test_unknown_method_is_a_usage_error(sphere_file, tmp_path):
         cli.main(["reconstruct", str(path), str(tmp_path / "o.ply"), "--method", "nonsense"])
     assert stop.value.code == 2
     with pytest.raises(ValueError, match="unknown method"):
-        cli.reconstruct(np.zeros((5, 3)), "nonsense")
+        methods.reconstruct(np.zeros((5, 3)), "nonsense")
 
 
 def test_every_listed_method_names_a_module_and_chapter(capsys):
     assert cli.main(["methods"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert len(lines) == len(cli.METHODS)
-    for line, (name, method) in zip(lines, cli.METHODS.items()):
+    assert len(lines) == len(methods.METHODS)
+    for line, (name, method) in zip(lines, methods.METHODS.items()):
         assert line.startswith(name) and method.chapter in line and method.module in line
 
 
@@ -108,10 +109,10 @@ def test_student_command_writes_solution_free_notebooks(tmp_path, capsys):
         assert not any("solution" in c["metadata"].get("tags", []) for c in nb["cells"])
 
 
-@pytest.mark.parametrize("method", sorted(cli.METHODS))
+@pytest.mark.parametrize("method", sorted(methods.METHODS))
 def test_every_method_reconstructs_a_sphere(method, sphere_file, tmp_path, capsys):
     """Each registered method is installed and runs through the command (normals estimated)."""
-    assert cli.METHODS[method].available(), f"{method} is registered but its module is missing"
+    assert methods.METHODS[method].available(), f"{method} is registered but its module is missing"
     path, points = sphere_file
     out = tmp_path / f"{method}.ply"
     assert cli.main(["reconstruct", str(path), str(out), "--method", method]) == 0
@@ -123,7 +124,8 @@ def test_every_method_reconstructs_a_sphere(method, sphere_file, tmp_path, capsy
 
 
 def test_register_recovers_a_known_motion_of_the_bunny(tmp_path, capsys):
-    from surfrec_edu import datasets, icp
+    from surfrec_edu import datasets
+    from surfrec_edu.scans import icp
 
     target = datasets.load_bunny().points
     angle = np.radians(4.0)

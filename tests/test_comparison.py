@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from surfrec_edu import comparison, datasets, mesh
+from surfrec_edu import comparison, datasets
+from surfrec_edu.foundations import mesh
 
 
 @pytest.fixture(scope="module")

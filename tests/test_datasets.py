@@ -474,7 +474,7 @@ def test_aligned_view_directions_look_at_the_surface(bunny, scans):
 
 
 def test_unaligned_scans_carry_the_conf_poses(scans):
-    from surfrec_edu.range_images import read_stanford_conf
+    from surfrec_edu.scans.range_images import read_stanford_conf
 
     poses = read_stanford_conf(data_file("stanford_bunny/data/bun.conf"))
     for aligned, raw in zip(*scans):

@@ -41,9 +41,11 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from surfrec_edu import (alpha_shapes, ball_pivoting, cocone, crust2d, crust3d, hoppe, icp,
-                         marching_cubes, medial_axis, mesh, mls, normals, poisson, powercrust,
-                         rbf, voronoi)
+from surfrec_edu.foundations import mesh, normals, voronoi
+from surfrec_edu.curves import alpha_shapes, crust2d, medial_axis
+from surfrec_edu.voronoi_surfaces import cocone, crust3d, powercrust
+from surfrec_edu.scans import icp, marching_cubes
+from surfrec_edu.implicit import ball_pivoting, hoppe, mls, poisson, rbf
 
 settings.register_profile("default", max_examples=50, deadline=None, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -474,7 +476,10 @@ def test_tunnel_cells_on_hostile_volumes(shape, seed, kind):
 # a silent wrong answer; the same answer twice), with inputs of their own
 # kinds. Grids are at most 8 x 8 pixels and volumes at most 12 voxels a side.
 
-from surfrec_edu import datasets, io, range_images, sampling, scanner, vrip, zipper  # noqa: E402
+from surfrec_edu import datasets
+from surfrec_edu.foundations import io
+from surfrec_edu.curves import sampling
+from surfrec_edu.scans import range_images, scanner, vrip, zipper  # noqa: E402
 
 
 def _rotation(draw):
@@ -1061,7 +1066,8 @@ def test_hostile_sampling(name, t, r):
 # --------------------------------------------------------------------------
 # The manifold steps the Voronoi methods share (surfrec_edu.manifold)
 
-from surfrec_edu import manifold, voronoi  # noqa: E402
+from surfrec_edu.foundations import voronoi
+from surfrec_edu.voronoi_surfaces import manifold  # noqa: E402
 
 
 def _rows(faces):

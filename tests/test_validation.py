@@ -97,7 +97,8 @@ def test_reconstructions_refuse_at_once_what_does_not_fit(monkeypatch, module, f
     """The memory check of as_reconstruction_input comes before any work."""
     import importlib
 
-    from surfrec_edu import _validation, datasets, mesh
+    from surfrec_edu import _validation, datasets
+    from surfrec_edu.foundations import mesh
 
     module = importlib.import_module(f"surfrec_edu.{module}")
     reconstruct = getattr(module, function)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from surfrec_edu import editions
+from surfrec_edu.course import editions
 
 REPO = Path(__file__).resolve().parents[2]
 HTML = REPO / "_build" / "student" / "html"

@@ -1,0 +1,437 @@
+"""Normals of a point cloud: PCA estimation and consistent orientation.
+
+A point cloud has no normals of its own, yet nearly every reconstruction
+method needs them. :func:`estimate_normals` fits a plane to each point's
+``k`` nearest neighbours by principal component analysis: the normal is the
+eigenvector of the neighbourhood's covariance matrix with the smallest
+eigenvalue [1]_. That direction is only defined up to sign.
+:func:`orient_normals` chooses the signs consistently, as Hoppe et al. do
+[1]_: it propagates an orientation along a minimum spanning tree of the
+neighbour graph whose edge weights ``1 - |n_i . n_j|`` are small between
+nearly parallel normals, so the propagation crosses regions of high
+curvature last. For a range image the scanner's position settles the sign
+directly: a visible surface faces the scanner (``toward``/``viewpoint``).
+
+References
+----------
+.. [1] H. Hoppe, T. DeRose, T. Duchamp, J. McDonald and W. Stuetzle,
+   "Surface reconstruction from unorganized points", SIGGRAPH 1992.
+.. [2] M. Pauly, M. Gross and L. Kobbelt, "Efficient simplification of
+   point-sampled surfaces", IEEE Visualization 2002 (surface variation).
+"""
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import breadth_first_order, connected_components, minimum_spanning_tree
+from scipy.spatial import cKDTree
+
+from .._validation import as_points
+
+__all__ = ["estimate_normals", "orient_normals", "estimate_oriented_normals", "unit_normals",
+           "angle_errors"]
+
+# Points per batch of covariance matrices (bounds the (batch, k, 3) temporary).
+_BATCH = 65536
+
+
+def _check_k(k, n, name="k"):
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(k).__name__}")
+    k = int(k)
+    if k < 3:
+        raise ValueError(f"{name} must be at least 3 (a plane needs three points), got {k}")
+    if k > n:
+        raise ValueError(f"{name} = {k} neighbours requested but there are only {n} points")
+    return k
+
+
+def _rescaled(points, *others):
+    """``points`` (and ``others``) times the power of two that brings max |p| into [0.5, 1).
+
+    Only for coordinates so large that squared distances overflow, or so
+    small that they underflow, in float64; other input is returned as is.
+    Scaling by a power of two is exact, and neither the neighbours nor the
+    normals of a point set change with its scale.
+    """
+    largest = float(np.abs(points).max()) if points.size else 0.0
+    if largest == 0.0 or 2.0 ** -100 <= largest <= 2.0 ** 100:
+        return (points, *others) if others else points
+    exponent = int(np.frexp(largest)[1])
+    scaled = tuple(np.ldexp(x, -exponent) for x in (points, *others))  # exact
+    return scaled if others else scaled[0]
+
+
+def _smallest_eigenpairs(C):
+    """Smallest eigenvalue and its unit eigenvector of symmetric 3x3 matrices.
+
+    Closed form (the trigonometric solution of the characteristic cubic,
+    then the largest cross product of two rows of ``C - lambda I``), much
+    faster than a batched LAPACK call; cases with a nearly repeated
+    smallest eigenvalue, where the cross products are unreliable, fall back
+    to :func:`numpy.linalg.eigh`.
+    """
+    a00, a11, a22 = C[:, 0, 0], C[:, 1, 1], C[:, 2, 2]
+    a01, a02, a12 = C[:, 0, 1], C[:, 0, 2], C[:, 1, 2]
+    q = (a00 + a11 + a22) / 3.0
+    p1 = a01 * a01 + a02 * a02 + a12 * a12
+    p2 = (a00 - q) ** 2 + (a11 - q) ** 2 + (a22 - q) ** 2 + 2.0 * p1
+    p = np.sqrt(p2 / 6.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        b00, b11, b22 = (a00 - q) / p, (a11 - q) / p, (a22 - q) / p
+        b01, b02, b12 = a01 / p, a02 / p, a12 / p
+    det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02)
+    phi = np.arccos(np.clip(det / 2.0, -1.0, 1.0)) / 3.0
+    largest = q + 2.0 * p * np.cos(phi)
+    smallest = q + 2.0 * p * np.cos(phi + 2.0 * np.pi / 3.0)
+    middle = 3.0 * q - largest - smallest
+    rows = C - smallest[:, None, None] * np.eye(3)
+    crosses = np.stack(
+        [np.cross(rows[:, 0], rows[:, 1]), np.cross(rows[:, 0], rows[:, 2]), np.cross(rows[:, 1], rows[:, 2])],
+        axis=1,
+    )
+    size = np.einsum("bij,bij->bi", crosses, crosses)
+    best = np.argmax(size, axis=1)
+    vectors = crosses[np.arange(len(C)), best]
+    length = np.sqrt(size[np.arange(len(C)), best])
+    scale = np.maximum(np.abs(largest), np.finfo(float).tiny)
+    bad = ~(p > 0) | ~((middle - smallest) > 1e-6 * scale) | ~(length > 0) | ~np.isfinite(length)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        vectors = vectors / length[:, None]
+    values = np.stack([smallest, middle, largest], axis=1)
+    if bad.any():
+        w, v = np.linalg.eigh(C[bad])
+        vectors[bad] = v[:, :, 0]
+        values[bad] = w
+    return values, vectors
+
+
+def _pca_normals(points, neighbours):
+    """Smallest-eigenvalue eigenvectors and surface variation, batched.
+
+    ``neighbours`` (m, k) indexes ``points``; one normal per row.
+    """
+    n = len(neighbours)
+    normals = np.empty((n, 3))
+    variation = np.empty(n)
+    for start in range(0, n, _BATCH):
+        block = points[neighbours[start:start + _BATCH]]            # (b, k, 3)
+        centred = block - block.mean(axis=1, keepdims=True)
+        # sum_k (q - c)(q - c)^T, batched: einsum("bki,bkj->bij") as a matmul
+        covariance = np.matmul(centred.transpose(0, 2, 1), centred)  # (b, 3, 3)
+        values, vectors = _smallest_eigenpairs(covariance)
+        normals[start:start + _BATCH] = vectors
+        total = values.sum(axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = np.where(total > 0, values[:, 0] / total, 0.0)
+        variation[start:start + _BATCH] = np.clip(ratio, 0.0, 1.0 / 3.0)
+    return normals, variation
+
+
+def estimate_normals(points, k=12, *, return_curvature=False, tree=None):
+    """Unoriented normals by PCA of each point's ``k`` nearest neighbours.
+
+    For each point, the covariance matrix ``C = sum (q - c)(q - c)^T`` of
+    its ``k`` nearest neighbours ``q`` (the point itself included) about
+    their centroid ``c`` is formed, and the normal is the unit eigenvector
+    of ``C`` with the smallest eigenvalue: the direction in which the
+    neighbourhood is thinnest, the normal of the least-squares plane.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+    k : int, optional
+        Neighbourhood size, ``3 <= k <= n``. Larger ``k`` averages noise
+        away but blurs curvature and sharp edges.
+    return_curvature : bool, optional
+        Also return the surface variation ``lambda_0 / (lambda_0 + lambda_1
+        + lambda_2)`` of each neighbourhood (Pauly et al. 2002): 0 on a
+        plane, at most 1/3 for an isotropic blob; a cheap curvature proxy.
+    tree : scipy.spatial.cKDTree, optional
+        A tree already built over ``points``, to save building another.
+
+    Returns
+    -------
+    normals : ndarray of float64, shape (n, 3)
+        Unit vectors, signs arbitrary (see :func:`orient_normals`).
+    curvature : ndarray of float64, shape (n,)
+        Only when ``return_curvature`` is true.
+
+    Raises
+    ------
+    TypeError
+        If ``k`` is not an integer or the points are not numbers.
+    ValueError
+        If the points are not ``(n, 3)``, contain NaN or infinite values, or
+        ``k < 3`` or ``k > n``.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> plane = np.c_[rng.random((200, 2)), np.zeros(200)]
+    >>> normals = estimate_normals(plane, k=8)
+    >>> bool(np.allclose(np.abs(normals[:, 2]), 1.0))
+    True
+    """
+    points = as_points(points, dim=3, min_points=3)
+    k = _check_k(k, len(points))
+    scaled = _rescaled(points)
+    if scaled is not points:    # huge or tiny coordinates: a tree over the scaled copy
+        points, tree = scaled, None
+    if tree is None:
+        tree = cKDTree(points)
+    _, neighbours = tree.query(points, k=k)
+    normals, variation = _pca_normals(points, neighbours.reshape(len(points), k))
+    if return_curvature:
+        return normals, variation
+    return normals
+
+
+def unit_normals(normals, n, *, dim=3, name="normals"):
+    """Normals given for ``n`` points, checked, as unit vectors.
+
+    The one check of given normals that every method taking them shares.
+
+    Parameters
+    ----------
+    normals : array_like, shape (n, dim)
+        Any nonzero lengths.
+    n : int
+        The number of points they belong to.
+    dim : int, optional
+    name : str, optional
+        What the error messages call them.
+
+    Returns
+    -------
+    ndarray of float64, shape (n, dim)
+
+    Raises
+    ------
+    ValueError
+        If the shape is not ``(n, dim)``, a value is NaN or infinite, or a
+        normal has zero length (it has no direction).
+
+    Examples
+    --------
+    >>> unit_normals([[0, 0, 2.0], [3.0, 4.0, 0]], 2).tolist()
+    [[0.0, 0.0, 1.0], [0.6, 0.8, 0.0]]
+    """
+    normals = as_points(normals, dim=dim, name=name)
+    if len(normals) != n:
+        raise ValueError(f"{name} must have one row per point: {len(normals)} rows for {n} points")
+    length = np.linalg.norm(normals, axis=1)
+    zero = np.flatnonzero(length == 0)
+    if len(zero):
+        raise ValueError(f"{name} contains {len(zero)} zero-length vector(s), the first at row "
+                         f"{zero[0]}: a normal needs a direction")
+    return normals / length[:, None]
+
+
+def estimate_oriented_normals(points, k=12):
+    """PCA normals, oriented consistently: :func:`estimate_normals`, then :func:`orient_normals`.
+
+    What the implicit methods (Hoppe, RBF, Poisson, MLS) and ball pivoting
+    use when no normals are given.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+    k : int, optional
+        Neighbours for both steps, ``3 <= k <= n``.
+
+    Returns
+    -------
+    ndarray of float64, shape (n, 3)
+        Unit normals, consistent along the neighbour graph (the sign of the
+        whole set, or of each of its components, is arbitrary).
+
+    Raises
+    ------
+    ValueError
+        If the points are not ``(n, 3)`` or have NaN, or there are fewer
+        than ``k`` of them (then pass normals instead).
+    """
+    points = as_points(points, dim=3, min_points=1)
+    k = _check_k(k, np.inf)          # an integer, at least 3; the count is checked here
+    if len(points) < k:
+        raise ValueError(f"too few points ({len(points)}) to estimate normals from k = {k} "
+                         "neighbours: pass normals, or more points")
+    return orient_normals(points, estimate_normals(points, k=k), k=k)
+
+
+def _propagation_signs(parent, relative):
+    """Signs ``s[v] = relative[v] * s[parent[v]]`` along a rooted forest.
+
+    Pointer jumping: after ``log2(depth)`` rounds every node points at its
+    root and carries the product of the relative signs along its path.
+    Roots have ``parent[r] == r`` and ``relative[r] == 1``.
+    """
+    acc = relative.astype(np.int8)
+    up = parent.copy()
+    while True:
+        nxt = up[up]
+        if np.array_equal(nxt, up):
+            return acc
+        acc = acc * acc[up]
+        up = nxt
+
+
+def orient_normals(points, normals, *, k=12, toward=None, viewpoint=None, return_tree=False):
+    """Choose consistent signs for unoriented normals.
+
+    Without ``toward``/``viewpoint``, Hoppe et al.'s propagation [1]_:
+    build the graph joining each point to its ``k`` nearest neighbours,
+    weight each edge ``(i, j)`` by ``1 - |n_i . n_j|``, and take a minimum
+    spanning tree of each connected component. Root the tree at the
+    component's point of largest ``z`` with its normal turned to ``+z``
+    (there the outward normal of a closed surface has ``n_z >= 0``), and walk
+    the tree from the root, flipping a child's normal whenever it disagrees
+    with its parent's (``n_child . n_parent < 0``). Because the weights are
+    low between nearly parallel normals, the tree crosses curved regions,
+    where a sign decision is unreliable, as rarely as possible.
+
+    With ``toward`` (a direction) or ``viewpoint`` (a point), each normal is
+    simply turned toward it: what a scanner sees faces the scanner. For a
+    range image with lines of sight along ``view_direction``, pass
+    ``toward=-view_direction``.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+    normals : array_like, shape (n, 3)
+        Nonzero vectors (normalised on input), for example from
+        :func:`estimate_normals`.
+    k : int, optional
+        Neighbours per point in the propagation graph (``3 <= k <= n``);
+        ignored with ``toward``/``viewpoint``.
+    toward : array_like, shape (3,), optional
+        Turn every normal so that ``n . toward >= 0``.
+    viewpoint : array_like, shape (3,), optional
+        Turn every normal so that ``n . (viewpoint - p) >= 0``.
+    return_tree : bool, optional
+        Also return the parent of each point in the propagation forest
+        (``-1`` at the roots); only for the propagation.
+
+    Returns
+    -------
+    oriented : ndarray of float64, shape (n, 3)
+        Unit normals, each ``+-`` the input.
+    parent : ndarray of int64, shape (n,)
+        Only with ``return_tree``.
+
+    Raises
+    ------
+    ValueError
+        If the shapes differ, a value is NaN or infinite, a normal is zero,
+        both ``toward`` and ``viewpoint`` are given, ``toward`` is zero, or
+        ``k`` is out of range.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(1)
+    >>> p = rng.normal(size=(300, 3))
+    >>> p /= np.linalg.norm(p, axis=1, keepdims=True)
+    >>> n = estimate_normals(p, k=10) * rng.choice([-1, 1], size=(300, 1))
+    >>> oriented = orient_normals(p, n, k=10)
+    >>> bool(np.all(np.sum(oriented * p, axis=1) > 0))  # outward on a sphere
+    True
+    """
+    points = as_points(points, dim=3, min_points=1)
+    normals = unit_normals(normals, len(points))
+    if toward is not None and viewpoint is not None:
+        raise ValueError("give at most one of toward (a direction) and viewpoint (a point)")
+    if toward is not None or viewpoint is not None:
+        if return_tree:
+            raise ValueError("return_tree applies only to the propagation (no toward/viewpoint)")
+        target = np.asarray(toward if toward is not None else viewpoint, dtype=np.float64)
+        if target.shape != (3,) or not np.all(np.isfinite(target)):
+            raise ValueError(f"{'toward' if toward is not None else 'viewpoint'} must be 3 finite numbers")
+        if toward is not None:
+            if not np.any(target):
+                raise ValueError("toward must not be the zero vector")
+            dots = normals @ target
+        else:
+            scaled, target = _rescaled(points, target)
+            dots = np.einsum("ij,ij->i", normals, target - scaled)
+        return np.where((dots < 0)[:, None], -normals, normals)
+
+    n = len(points)
+    if n == 1:
+        oriented = normals * (1.0 if normals[0, 2] >= 0 else -1.0)
+        return (oriented, np.array([-1])) if return_tree else oriented
+    k = _check_k(k, n)
+    oriented, parent = _propagate(_rescaled(points), normals, k)
+    if return_tree:
+        return oriented, parent
+    return oriented
+
+
+def _propagate(points, normals, k):
+    """Hoppe's orientation: signs propagated along a minimum spanning tree.
+
+    Returns the oriented normals and each point's parent in the forest
+    (-1 at the roots).
+    """
+    n = len(points)
+    _, neighbours = cKDTree(points).query(points, k=k)
+    # the k-nearest-neighbour graph, edge weights 1 - |n_i . n_j|
+    i = np.repeat(np.arange(n), k - 1)
+    j = neighbours[:, 1:].ravel()
+    cosine = np.einsum("ij,ij->i", normals[i], normals[j])
+    weight = np.maximum(1.0 - np.abs(cosine), 0.0) + 1e-12  # > 0: kept
+    graph = coo_matrix((weight, (i, j)), shape=(n, n)).tocsr()
+    tree = minimum_spanning_tree(graph.maximum(graph.T))
+    tree = tree.maximum(tree.T).tocoo()
+
+    # a root per component, its highest point (outer normal: up), all
+    # joined to a virtual node n whose "normal" is +z
+    n_parts, part = connected_components(tree, directed=False)
+    order = np.lexsort((points[:, 2], part))
+    roots = order[np.r_[np.flatnonzero(np.diff(part[order])), n - 1]]
+    rows = np.r_[tree.row, np.full(n_parts, n), roots]
+    cols = np.r_[tree.col, roots, np.full(n_parts, n)]
+    forest = coo_matrix((np.ones(len(rows)), (rows, cols)),
+                        shape=(n + 1, n + 1)).tocsr()
+
+    # walk from the virtual node: flip a child that disagrees with its parent
+    _, parent = breadth_first_order(forest, n, directed=False,
+                                    return_predecessors=True)
+    parent = parent[:n].astype(np.int64)
+    up = np.vstack([normals, [0.0, 0.0, 1.0]])[parent]
+    relative = np.where(np.einsum("ij,ij->i", normals, up) < 0, -1, 1)
+    signs = _propagation_signs(np.r_[parent, n], np.r_[relative, 1])[:n]
+    return normals * signs[:, None], np.where(parent == n, -1, parent)
+
+
+def angle_errors(normals, reference, *, oriented=True):
+    """Angles in radians between normals and reference normals, row by row.
+
+    Parameters
+    ----------
+    normals, reference : array_like, shape (n, 3)
+        Nonzero vectors (normalised here).
+    oriented : bool, optional
+        True: the angle in ``[0, pi]`` (a flipped normal is ``pi`` off).
+        False: the angle between the lines, in ``[0, pi/2]`` (sign ignored),
+        the right measure for unoriented estimates.
+
+    Returns
+    -------
+    angles : ndarray of float64, shape (n,)
+
+    Raises
+    ------
+    ValueError
+        If the shapes differ or a vector is zero, NaN or infinite.
+
+    Examples
+    --------
+    >>> float(angle_errors([[0, 0, 1]], [[0, 0, -1]], oriented=False)[0])
+    0.0
+    """
+    normals = unit_normals(normals, len(np.asarray(reference)))
+    reference = unit_normals(reference, len(normals), name="reference")
+    cosine = np.einsum("ij,ij->i", normals, reference)
+    if not oriented:
+        cosine = np.abs(cosine)
+    return np.arccos(np.clip(cosine, -1.0, 1.0))

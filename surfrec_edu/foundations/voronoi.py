@@ -1,0 +1,820 @@
+"""Voronoi diagrams and Delaunay triangulations in the plane and in space.
+
+The geometric backbone of the Voronoi-based reconstructions (crust, cocone,
+power crust): a checked entry to Qhull, circumspheres of simplices in closed
+form, each site's Voronoi vertices, the duality between Delaunay facets and
+Voronoi edges, 2D Voronoi cells clipped to a box, the lifting map, and a test
+of the empty-circumsphere property. Everything is vectorised with NumPy, so it
+runs on the 35,947 points of the Stanford bunny in about a second.
+
+Conventions. A triangulation is a ``scipy.spatial.Delaunay`` object ``tri``
+(use :func:`delaunay` to make one); its simplices are triangles in 2D and
+tetrahedra in 3D, ``tri.simplices`` of shape ``(m, d + 1)``. The Voronoi
+vertices are the circumcentres of the simplices, so a Voronoi vertex is named
+by the index of its simplex.
+
+References
+----------
+.. [1] G. Voronoi, "Nouvelles applications des paramètres continus à la
+   théorie des formes quadratiques", J. Reine Angew. Math. 134, 1908.
+.. [2] B. Delaunay, "Sur la sphère vide", Bull. Acad. Sci. URSS 6, 1934.
+.. [3] C. B. Barber, D. P. Dobkin and H. Huhdanpaa, "The quickhull algorithm
+   for convex hulls", ACM Trans. Math. Softw. 22(4), 1996.
+.. [4] H. Edelsbrunner and R. Seidel, "Voronoi diagrams and arrangements",
+   Discrete Comput. Geom. 1, 1986.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.spatial import ConvexHull, Delaunay, QhullError, cKDTree
+
+from .._validation import _as_index_array, as_delaunay_input, as_points
+
+__all__ = [
+    "delaunay",
+    "circumspheres",
+    "circumcenters",
+    "circumradii",
+    "delaunay_edges",
+    "site_voronoi_vertices",
+    "hull_sites",
+    "unbounded_cells",
+    "VoronoiEdges",
+    "voronoi_edges",
+    "voronoi_edges_2d",
+    "clipped_voronoi_cells",
+    "polygon_area",
+    "lift",
+    "delaunay_by_lifting",
+    "empty_circumsphere_violations",
+]
+
+#: :func:`delaunay` refuses points whose bounding box lies farther from the
+#: origin than this many times its own diagonal: Qhull's answer would not be
+#: Delaunay (see the Notes there).
+MAX_OFFSET_RATIO = 10.0
+
+
+# ----------------------------------------------------------------- Qhull entry
+
+
+def delaunay(points, *, qhull_options=None):
+    """The Delaunay triangulation of 2D or 3D points, checked.
+
+    A thin, careful wrapper of ``scipy.spatial.Delaunay`` (Qhull [3]_). The
+    input is checked first, Qhull's own errors become a ``ValueError`` naming
+    the problem, and the result is checked too: Qhull may silently leave
+    points out of the triangulation (it calls them *coplanar*), which would
+    make every algorithm built on it quietly wrong.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, d)
+        The sites, d = 2 or 3: finite, distinct, not all collinear (2D) or
+        coplanar (3D), at least d + 1 of them.
+    qhull_options : str, optional
+        Passed to Qhull; SciPy's default ``"Qbb Qc Qz Q12"`` when omitted.
+        ``"QJ"`` (joggle) perturbs the input so that Qhull never meets a
+        degenerate configuration; the result then triangulates slightly moved
+        points, and its simplices may be flat for the original ones.
+
+    Returns
+    -------
+    tri : scipy.spatial.Delaunay
+        Every input point is a vertex of some simplex. ``tri.simplices`` has
+        shape ``(m, d + 1)``; ``tri.neighbors[s, j]`` is the simplex across
+        the facet opposite vertex ``j`` of simplex ``s`` (-1 on the hull).
+        Without general position (five or more cospherical points in 3D, as
+        on a grid) some simplices may be flat, of zero volume: Qhull cuts each
+        Delaunay cell with too many vertices into simplices and may leave flat
+        pieces (its option ``Qt``). :func:`circumspheres` flags them with NaN
+        centres.
+
+    Raises
+    ------
+    TypeError
+        If the coordinates are not real numbers.
+    ValueError
+        If the input has the wrong shape, NaN or infinite values, fewer than
+        d + 1 points, duplicate points, or lies in a line or plane; if the
+        points lie so far from the origin compared with their spread that
+        Qhull's arithmetic cannot resolve them (translate them first); if
+        Qhull fails; or if Qhull left some points out (near-duplicates,
+        typically).
+
+    Notes
+    -----
+    Qhull computes the triangulation as the lower convex hull of the points
+    lifted to the paraboloid :math:`x_{d+1} = |x|^2` (see :func:`lift`). For
+    points at distance :math:`R` from the origin and spacing :math:`h` the
+    lifted coordinates are about :math:`R^2` while the decisions depend on
+    differences of order :math:`h^2`; once :math:`R` is a few hundred times
+    the points' extent, Qhull returns triangulations that are not Delaunay,
+    and from about :math:`10^5` times it drops points. The triangulation does
+    not change under translation, so this function refuses such input
+    (offset above ``MAX_OFFSET_RATIO`` times the bounding-box diagonal) and
+    asks for ``points - points.mean(axis=0)`` instead.
+
+    Examples
+    --------
+    >>> tri = delaunay([[0, 0], [1, 0], [0, 1], [1, 1.1]])
+    >>> tri.simplices.shape
+    (2, 3)
+    """
+    points = as_delaunay_input(points)
+    n, d = points.shape
+    low, high = points.min(axis=0), points.max(axis=0)
+    offset = np.linalg.norm((low + high) / 2)
+    size = np.linalg.norm(high - low)
+    if offset > MAX_OFFSET_RATIO * size:
+        raise ValueError(
+            "points lie far from the origin compared with their spread "
+            f"(the centre of their bounding box is {offset / size:.1e} "
+            "times its diagonal away): Qhull would lose the digits that "
+            "decide the triangulation. Translate them first, e.g. "
+            "points - points.mean(axis=0); the Delaunay triangulation "
+            "does not change under translation"
+        )
+    try:
+        tri = Delaunay(points, qhull_options=qhull_options)
+    except QhullError as error:
+        summary = " ".join(str(error).split("\n", 2)[:2]).strip()
+        raise ValueError(
+            f"Qhull could not triangulate the {n} points: {summary}"
+        ) from None
+    used = np.zeros(n, dtype=bool)
+    used[tri.simplices.ravel()] = True
+    if not used.all():
+        missing = np.flatnonzero(~used)
+        raise ValueError(
+            f"Qhull left {len(missing)} of the {n} points out of the "
+            f"triangulation (first: index {int(missing[0])}), treating them "
+            "as coplanar with a facet. This happens with near-duplicate "
+            "points or very uneven spacing: merge points closer than about "
+            "1e-10 times the extent, or pass qhull_options='QJ'"
+        )
+    return tri
+
+
+# --------------------------------------------------------------- circumspheres
+
+
+def _as_simplices(points, simplices):
+    points = as_points(points, dim=(2, 3), min_points=0)
+    d = points.shape[1]
+    simplices = _as_index_array(simplices, d + 1, "simplices", len(points))
+    return points, simplices
+
+
+def circumspheres(points, simplices):
+    r"""Circumspheres of triangles (2D) or tetrahedra (3D): centres and radii.
+
+    In closed form, relative to each simplex's first vertex :math:`p_0`. With
+    edge vectors :math:`a = p_1 - p_0`, :math:`b = p_2 - p_0` (and
+    :math:`c = p_3 - p_0` in 3D), the centre is :math:`p_0 + x` with
+
+    .. math::
+
+        x = \frac{|b|^2 a^\perp - |a|^2 b^\perp}{2\, a \times b}
+        \quad\text{(2D, } v^\perp = (-v_y, v_x)\text{)},\qquad
+        x = \frac{|a|^2\, b \times c + |b|^2\, c \times a
+                 + |c|^2\, a \times b}{2\, a \cdot (b \times c)}
+        \quad\text{(3D)},
+
+    the solution of :math:`2 (p_i - p_0) \cdot x = |p_i - p_0|^2`, the
+    condition that the centre is as far from :math:`p_i` as from :math:`p_0`.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, d)
+        d = 2 or 3.
+    simplices : array_like of int, shape (m, d + 1)
+        Vertex indices into ``points``.
+
+    Returns
+    -------
+    centers : ndarray, shape (m, d)
+    radii : ndarray, shape (m,)
+
+    Raises
+    ------
+    TypeError, ValueError
+        If ``points`` or ``simplices`` have the wrong shape or type, or an
+        index is out of range.
+
+    Notes
+    -----
+    Nearly flat simplices (slivers, near-collinear triangles) have centres
+    very far away; they are returned as computed. Exactly flat simplices (zero
+    area or volume: collinear or coplanar vertices, or a repeated vertex) have
+    no circumsphere: their centres are NaN and their radii ``inf``, on
+    purpose, so that they never pass for a real sphere.
+
+    Examples
+    --------
+    >>> centers, radii = circumspheres([[0, 0], [2, 0], [0, 2]], [[0, 1, 2]])
+    >>> centers, radii
+    (array([[1., 1.]]), array([1.41421356]))
+    """
+    points, simplices = _as_simplices(points, simplices)
+    d = points.shape[1]
+    corners = points[simplices]                  # (m, d + 1, d)
+    origin = corners[:, 0]
+    edges = corners[:, 1:] - origin[:, None, :]  # (m, d, d): a, b (, c)
+    squared = np.einsum("mij,mij->mi", edges, edges)  # |a|^2, |b|^2, ...
+    if d == 2:
+        a, b = edges[:, 0], edges[:, 1]
+        denominator = 2 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+        perp_a = np.stack([-a[:, 1], a[:, 0]], axis=1)
+        perp_b = np.stack([-b[:, 1], b[:, 0]], axis=1)
+        numerator = (squared[:, 1, None] * perp_a
+                     - squared[:, 0, None] * perp_b)
+    else:
+        a, b, c = edges[:, 0], edges[:, 1], edges[:, 2]
+        bc, ca, ab = np.cross(b, c), np.cross(c, a), np.cross(a, b)
+        denominator = 2 * np.einsum("mi,mi->m", a, bc)
+        numerator = (squared[:, 0, None] * bc + squared[:, 1, None] * ca
+                     + squared[:, 2, None] * ab)
+    flat = denominator == 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        offsets = numerator / np.where(flat, 1.0, denominator)[:, None]
+    offsets[flat] = np.nan
+    radii = np.linalg.norm(offsets, axis=1)
+    radii[flat] = np.inf
+    return origin + offsets, radii
+
+
+def circumcenters(points, simplices):
+    """Circumcentres of triangles or tetrahedra: the Voronoi vertices.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, d)
+    simplices : array_like of int, shape (m, d + 1)
+
+    Returns
+    -------
+    centers : ndarray, shape (m, d)
+        NaN rows for exactly flat simplices (see :func:`circumspheres`).
+
+    Examples
+    --------
+    >>> circumcenters([[0, 0], [2, 0], [0, 2]], [[0, 1, 2]])
+    array([[1., 1.]])
+    """
+    return circumspheres(points, simplices)[0]
+
+
+def circumradii(points, simplices):
+    """Circumradii of triangles (2D) or tetrahedra (3D).
+
+    Parameters
+    ----------
+    points : array_like, shape (n, d)
+    simplices : array_like of int, shape (m, d + 1)
+
+    Returns
+    -------
+    radii : ndarray, shape (m,)
+        ``inf`` for exactly flat simplices (see :func:`circumspheres`).
+
+    Examples
+    --------
+    >>> circumradii([[0, 0], [2, 0], [0, 2]], [[0, 1, 2]])
+    array([1.41421356])
+    """
+    return circumspheres(points, simplices)[1]
+
+
+# ------------------------------------------------------------ combinatorics
+
+
+def _check_triangulation(tri):
+    needed = ("simplices", "neighbors", "points")
+    if not all(hasattr(tri, name) for name in needed):
+        raise TypeError(
+            "expected a scipy.spatial.Delaunay triangulation (see "
+            f"voronoi.delaunay), got {type(tri).__name__}"
+        )
+    return tri
+
+
+def delaunay_edges(tri):
+    """The edges of a triangulation, each once, as sorted index pairs.
+
+    Parameters
+    ----------
+    tri : scipy.spatial.Delaunay
+
+    Returns
+    -------
+    edges : ndarray of int64, shape (k, 2)
+        ``edges[:, 0] < edges[:, 1]``, rows in lexicographic order.
+
+    Examples
+    --------
+    >>> tri = delaunay([[0, 0], [1, 0], [0, 1], [1, 1.1]])
+    >>> len(delaunay_edges(tri))
+    5
+    """
+    tri = _check_triangulation(tri)
+    indptr, indices = tri.vertex_neighbor_vertices
+    first = np.repeat(np.arange(len(indptr) - 1), np.diff(indptr))
+    keep = first < indices
+    edges = np.stack([first[keep], indices[keep]], axis=1).astype(np.int64)
+    return edges[np.lexsort((edges[:, 1], edges[:, 0]))]
+
+
+def site_voronoi_vertices(tri):
+    """For every site, its incident simplices: its Voronoi cell's vertices.
+
+    The Voronoi vertices of site ``i`` are the circumcentres of the Delaunay
+    simplices that have ``i`` as a vertex. The answer is a compressed sparse
+    row (CSR) structure: the simplices of site ``i`` are
+    ``indices[indptr[i]:indptr[i + 1]]``.
+
+    Parameters
+    ----------
+    tri : scipy.spatial.Delaunay
+
+    Returns
+    -------
+    indptr : ndarray of int64, shape (n + 1,)
+    indices : ndarray of int64, shape ((d + 1) m,)
+        Simplex indices, in increasing order within each site.
+
+    Examples
+    --------
+    >>> tri = delaunay([[0, 0], [1, 0], [0, 1], [1, 1.1]])
+    >>> indptr, indices = site_voronoi_vertices(tri)
+    >>> np.diff(indptr)  # how many triangles meet at each site
+    array([1, 2, 2, 1])
+    """
+    tri = _check_triangulation(tri)
+    simplices = np.asarray(tri.simplices)
+    n = len(tri.points)
+    flat = simplices.ravel()
+    order = np.argsort(flat, kind="stable")  # group by site, keep order
+    indices = (order // simplices.shape[1]).astype(np.int64)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(flat, minlength=n), out=indptr[1:])
+    return indptr, indices
+
+
+def hull_sites(tri):
+    """Which sites lie on the boundary of the convex hull.
+
+    Parameters
+    ----------
+    tri : scipy.spatial.Delaunay
+
+    Returns
+    -------
+    mask : ndarray of bool, shape (n,)
+        True for the vertices of the triangulation's boundary facets (hull
+        vertices, and points lying on a hull edge or face).
+
+    Examples
+    --------
+    >>> tri = delaunay([[0, 0], [2, 0], [0, 2], [2, 2], [1, 1.1]])
+    >>> hull_sites(tri)
+    array([ True,  True,  True,  True, False])
+    """
+    tri = _check_triangulation(tri)
+    simplices = np.asarray(tri.simplices)
+    neighbors = np.asarray(tri.neighbors)
+    s, j = np.nonzero(neighbors == -1)  # facet opposite vertex j of simplex s
+    k = simplices.shape[1]
+    facet_columns = (j[:, None] + np.arange(1, k)) % k
+    mask = np.zeros(len(tri.points), dtype=bool)
+    mask[simplices[s[:, None], facet_columns].ravel()] = True
+    return mask
+
+
+def unbounded_cells(tri):
+    """Which Voronoi cells are unbounded: exactly those of the hull sites.
+
+    The cell of a site is unbounded if and only if the site lies on the
+    boundary of the convex hull of all sites, so this is :func:`hull_sites`
+    under its Voronoi name.
+
+    Parameters
+    ----------
+    tri : scipy.spatial.Delaunay
+
+    Returns
+    -------
+    mask : ndarray of bool, shape (n,)
+    """
+    return hull_sites(tri)
+
+
+# ------------------------------------------------------------------ duality
+
+
+class VoronoiEdges(NamedTuple):
+    """Voronoi edges, each dual to a Delaunay facet (2D: edge, 3D: triangle).
+
+    Row ``i`` describes one facet and its dual edge. A bounded Voronoi edge
+    joins the circumcentres of the two simplices sharing the facet; the dual of
+    a hull facet is a ray from the circumcentre of its one simplex, going
+    outward, perpendicular to the facet.
+
+    Attributes
+    ----------
+    facets : ndarray of int64, shape (k, d)
+        The facet's sites, sorted. In 2D, the Delaunay edge.
+    simplices : ndarray of int64, shape (k, 2)
+        The two simplices sharing the facet; the second is -1 on the hull.
+    start : ndarray, shape (k, d)
+        The circumcentre of ``simplices[:, 0]``.
+    end : ndarray, shape (k, d)
+        The circumcentre of ``simplices[:, 1]``; NaN for rays.
+    direction : ndarray, shape (k, d)
+        Unit direction of a ray (outward normal of the hull facet); NaN for
+        bounded edges.
+    bounded : ndarray of bool, shape (k,)
+    """
+
+    facets: np.ndarray
+    simplices: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    direction: np.ndarray
+    bounded: np.ndarray
+
+    def segments(self, ray_length):
+        """Every edge as a segment, rays cut at ``ray_length``: (k, 2, d)."""
+        far = self.start + ray_length * self.direction
+        end = np.where(self.bounded[:, None], self.end, far)
+        return np.stack([self.start, end], axis=1)
+
+
+def voronoi_edges(tri):
+    """Each Delaunay facet with its dual Voronoi edge (2D and 3D).
+
+    Uses ``tri.neighbors``: the facet opposite vertex ``j`` of simplex ``s``
+    is shared with simplex ``tri.neighbors[s, j]``; each facet is listed once.
+
+    Parameters
+    ----------
+    tri : scipy.spatial.Delaunay
+
+    Returns
+    -------
+    VoronoiEdges
+        ``facets``, ``simplices``, ``start``, ``end``, ``direction``,
+        ``bounded``: see :class:`VoronoiEdges`.
+
+    Examples
+    --------
+    >>> tri = delaunay([[0, 0], [2, 0], [0, 2], [2, 2.2]])
+    >>> edges = voronoi_edges(tri)
+    >>> int(edges.bounded.sum()), len(edges.facets)  # 1 inner, 4 hull edges
+    (1, 5)
+    """
+    tri = _check_triangulation(tri)
+    points = np.asarray(tri.points, dtype=float)
+    simplices = np.asarray(tri.simplices, dtype=np.int64)
+    neighbors = np.asarray(tri.neighbors, dtype=np.int64)
+    m, k = simplices.shape
+    s = np.repeat(np.arange(m), k)
+    j = np.tile(np.arange(k), m)
+    other = neighbors.ravel()
+    keep = (other == -1) | (s < other)   # each interior facet once
+    s, j, other = s[keep], j[keep], other[keep]
+    facets = simplices[s[:, None], (j[:, None] + np.arange(1, k)) % k]
+    opposite = points[simplices[s, j]]
+    centers = circumcenters(points, simplices)
+    bounded = other >= 0
+    start = centers[s]
+    end = np.full_like(start, np.nan)
+    end[bounded] = centers[other[bounded]]
+    # Outward normals of the hull facets: perpendicular to the facet, away
+    # from the opposite vertex.
+    q = points[facets[~bounded]]
+    if k == 3:
+        tangent = q[:, 1] - q[:, 0]
+        normal = np.stack([tangent[:, 1], -tangent[:, 0]], axis=1)
+    else:
+        normal = np.cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])
+    outward = np.einsum("ij,ij->i", normal, q[:, 0] - opposite[~bounded])
+    normal *= np.where(outward < 0, -1.0, 1.0)[:, None]
+    direction = np.full_like(start, np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        length = np.linalg.norm(normal, axis=1, keepdims=True)
+        direction[~bounded] = normal / length
+    pairs = np.stack([s, other], axis=1)
+    return VoronoiEdges(np.sort(facets, axis=1), pairs, start, end,
+                        direction, bounded)
+
+
+def voronoi_edges_2d(tri):
+    """The 2D case of :func:`voronoi_edges`: each Delaunay edge with its dual.
+
+    Parameters
+    ----------
+    tri : scipy.spatial.Delaunay
+        A triangulation of points in the plane.
+
+    Returns
+    -------
+    VoronoiEdges
+        ``facets`` are the Delaunay edges, shape (k, 2).
+
+    Raises
+    ------
+    ValueError
+        If ``tri`` is not two-dimensional.
+    """
+    tri = _check_triangulation(tri)
+    if tri.points.shape[1] != 2:
+        raise ValueError("voronoi_edges_2d needs a 2D triangulation, got "
+                         f"{tri.points.shape[1]}D")
+    return voronoi_edges(tri)
+
+
+# -------------------------------------------------------- clipped 2D cells
+
+
+def _as_box(box, points):
+    if box is None:
+        low, high = points.min(axis=0), points.max(axis=0)
+        margin = 0.25 * (high - low)
+        return low - margin, high + margin
+    box = np.asarray(box, dtype=float)
+    if box.shape != (2, 2):
+        raise ValueError("box must be [[xmin, ymin], [xmax, ymax]], shape "
+                         f"(2, 2), got shape {box.shape}")
+    if not np.all(np.isfinite(box)) or np.any(box[0] >= box[1]):
+        raise ValueError("box must be finite with xmin < xmax and "
+                         f"ymin < ymax, got {box.tolist()}")
+    return box[0], box[1]
+
+
+def _clip_convex(polygons, counts, normals, offsets):
+    """Clip padded convex polygons by half-planes ``normal . x <= offset``.
+
+    ``polygons`` has shape (m, K, 2); the first ``counts[i]`` rows of
+    polygon ``i`` are its vertices in order. One Sutherland-Hodgman step
+    for all polygons at once: each vertex inside the half-plane is kept,
+    and each edge crossing the line contributes the crossing point.
+    """
+    m, width, _ = polygons.shape
+    k = np.arange(width)
+    valid = k < counts[:, None]
+    # Signed side of every vertex (<= 0 inside), and of the next vertex.
+    side = np.einsum("mkx,mx->mk", polygons, normals) - offsets[:, None]
+    following = np.where(k + 1 < counts[:, None], k + 1, 0)
+    side_next = np.take_along_axis(side, following, axis=1)
+    crossing = valid & (((side < 0) & (side_next > 0))
+                        | ((side > 0) & (side_next < 0)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(crossing, side / (side - side_next), 0.0)
+    nxt = np.take_along_axis(polygons, following[:, :, None], axis=1)
+    cut = polygons + t[:, :, None] * (nxt - polygons)
+    # Interleave vertex k and the crossing on edge k, keep the valid ones
+    # in order (a stable sort moves them to the front).
+    candidates = np.stack([polygons, cut], axis=2).reshape(m, 2 * width, 2)
+    keep = np.stack([valid & (side <= 0), crossing], axis=2)
+    keep = keep.reshape(m, 2 * width)
+    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
+    clipped = np.take_along_axis(candidates, order[:, :, None], axis=1)
+    return clipped, keep.sum(axis=1)
+
+
+def clipped_voronoi_cells(points, *, box=None):
+    r"""The Voronoi cells of 2D sites, each intersected with a box.
+
+    The cell of site :math:`p_i` is the intersection of the half-planes
+    :math:`\{x : |x - p_i| \le |x - p_j|\}`; only the Delaunay neighbours
+    :math:`p_j` of :math:`p_i` matter. Each cell is computed by clipping the
+    box by those half-planes (Sutherland-Hodgman, all sites at once), so every
+    cell is bounded and exact up to rounding, even for sites whose Voronoi
+    vertices lie far away.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 2)
+        The sites (checked as for :func:`delaunay`).
+    box : array_like, shape (2, 2), optional
+        ``[[xmin, ymin], [xmax, ymax]]``. By default the sites' bounding box
+        grown by a quarter of its width and height on every side.
+
+    Returns
+    -------
+    cells : list of ndarray, shape (k_i, 2)
+        One convex polygon per site, in input order, counter-clockwise.
+        Empty (shape (0, 2)) for a site whose cell misses the box.
+
+    Raises
+    ------
+    TypeError, ValueError
+        As :func:`delaunay`; ``ValueError`` for a malformed box.
+
+    Examples
+    --------
+    >>> sites = [[0, 0], [1, 0], [0, 1], [1, 1.1]]
+    >>> cells = clipped_voronoi_cells(sites, box=[[-1, -1], [2, 2]])
+    >>> round(sum(polygon_area(c) for c in cells), 12)   # they tile the box
+    9.0
+    """
+    points = as_delaunay_input(points, dim=2)
+    low, high = _as_box(box, points)
+    tri = delaunay(points)
+    indptr, neighbors = tri.vertex_neighbor_vertices
+    degree = np.diff(indptr)
+    n = len(points)
+    width = 4 + int(degree.max())   # each clip adds at most one vertex
+    polygons = np.zeros((n, width, 2))
+    polygons[:, :4] = [[low[0], low[1]], [high[0], low[1]],
+                       [high[0], high[1]], [low[0], high[1]]]
+    counts = np.full(n, 4)
+    for j in range(int(degree.max())):
+        active = np.flatnonzero(degree > j)  # sites with a j-th neighbour
+        site = points[active]
+        other = points[neighbors[indptr[active] + j]]
+        normals = other - site               # keep the side nearer `site`
+        offsets = np.einsum("ij,ij->i", normals, (site + other) / 2)
+        polygons[active], counts[active] = _clip_convex(
+            polygons[active], counts[active], normals, offsets)
+    return [polygons[i, :counts[i]].copy() for i in range(n)]
+
+
+def polygon_area(polygon):
+    """Signed area of a simple polygon (positive when counter-clockwise).
+
+    Parameters
+    ----------
+    polygon : array_like, shape (k, 2)
+
+    Returns
+    -------
+    float
+        0 for fewer than three vertices.
+
+    Examples
+    --------
+    >>> polygon_area([[0, 0], [1, 0], [1, 1], [0, 1]])
+    1.0
+    """
+    polygon = as_points(polygon, dim=2, min_points=0, name="polygon")
+    if len(polygon) < 3:
+        return 0.0
+    x, y = polygon[:, 0], polygon[:, 1]
+    twice = np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))
+    return float(0.5 * twice)
+
+
+# ------------------------------------------------------------------ lifting
+
+
+def lift(points):
+    """Lift points onto the paraboloid :math:`x_{d+1} = |x|^2`.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, d)
+
+    Returns
+    -------
+    lifted : ndarray, shape (n, d + 1)
+        ``points`` with the squared norm appended as the last coordinate.
+
+    Examples
+    --------
+    >>> lift([[1, 2], [0, 0]])
+    array([[1., 2., 5.],
+           [0., 0., 0.]])
+    """
+    points = as_points(points, min_points=0)
+    return np.column_stack([points, np.einsum("ij,ij->i", points, points)])
+
+
+def delaunay_by_lifting(points):
+    """The Delaunay triangulation as the lower hull of the lifted points.
+
+    Lift the sites onto the paraboloid, take the convex hull in one dimension
+    more, and keep the facets seen from below (outward normal pointing down,
+    negative last component); their projections are the Delaunay simplices
+    (Edelsbrunner and Seidel [4]_). An independent route to what
+    :func:`delaunay` computes, for teaching and testing.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, d)
+        d = 2 or 3, checked as for :func:`delaunay`.
+
+    Returns
+    -------
+    simplices : ndarray of int64, shape (m, d + 1)
+        Vertex indices into ``points``. For points in general position the
+        same simplices as :func:`delaunay` (in another order). With four
+        cocircular (five cospherical) points, the lower hull has a facet with
+        more than d + 1 vertices; Qhull cuts it into simplices, and this
+        returns *a* Delaunay triangulation.
+
+    Raises
+    ------
+    TypeError, ValueError
+        As :func:`delaunay`.
+
+    Notes
+    -----
+    Three details keep the construction exact on awkward input. The points
+    are centred and scaled to unit size before lifting: a similarity maps
+    Delaunay simplices to Delaunay simplices, and the lifted coordinates stay
+    well conditioned. When *all* the sites are cospherical their lifts lie in
+    one hyperplane and have no full-dimensional hull, so a point high above
+    the paraboloid is added (Qhull's ``Qz`` does the same); it only makes
+    upper facets. And Qhull's triangulation of a facet with more than d + 1
+    vertices can contain flat simplices of zero volume; they are dropped.
+
+    Examples
+    --------
+    >>> delaunay_by_lifting([[0, 0], [1, 0], [0, 1], [1, 1.1]]).shape
+    (2, 3)
+    """
+    points = as_delaunay_input(points)
+    n, d = points.shape
+    low, high = points.min(axis=0), points.max(axis=0)
+    scaled = (points - (low + high) / 2) / np.linalg.norm(high - low)
+    lifted = lift(scaled)
+    singular = np.linalg.svd(lifted - lifted.mean(axis=0), compute_uv=False)
+    if singular[-1] <= 1e-12 * singular[0]:        # all sites on one sphere
+        apex = np.append(scaled.mean(axis=0), lifted[:, -1].max() + 1.0)
+        lifted = np.vstack([lifted, apex])
+    try:
+        hull = ConvexHull(lifted)
+    except QhullError as error:
+        summary = " ".join(str(error).split("\n", 2)[:2]).strip()
+        raise ValueError(
+            f"Qhull could not build the lifted hull: {summary}") from None
+    # hull.equations rows: [outward normal (d + 1), offset]
+    lower = hull.equations[:, -2] < 0
+    simplices = np.asarray(hull.simplices[lower], dtype=np.int64)
+    edges = scaled[simplices[:, 1:]] - scaled[simplices[:, :1]]
+    volume = np.abs(np.linalg.det(edges))
+    flat = volume <= 1e-10 * np.prod(np.linalg.norm(edges, axis=2), axis=1)
+    simplices = simplices[~flat]
+    if np.unique(simplices).size < n:
+        raise ValueError("Qhull left some points out of the lifted hull "
+                         "(near-duplicate points?); see delaunay")
+    return simplices
+
+
+# ------------------------------------------------------ empty circumspheres
+
+
+def empty_circumsphere_violations(points, simplices, *, rtol=1e-9):
+    r"""Which simplices have a site strictly inside their circumsphere.
+
+    A triangulation is Delaunay exactly when this is all False. "Strictly
+    inside" is decided with a relative margin: site :math:`q` violates
+    simplex :math:`s` when :math:`|q - c_s| < (1 - \text{rtol})\, r_s`, so
+    sites on the sphere (the simplex's own vertices, cospherical sites) do not
+    count: the property is checked in the closed sense.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, d)
+        All the sites, d = 2 or 3.
+    simplices : array_like of int, shape (m, d + 1)
+    rtol : float, optional
+        The relative margin, in (0, 1). It must exceed the rounding error
+        of the distances, about ``1e-16 * |coordinates| / radius``: without
+        a margin, a simplex's own vertices, which lie on its sphere only up
+        to rounding, would be caught or not by the last bit.
+
+    Returns
+    -------
+    violated : ndarray of bool, shape (m,)
+        True where another site lies strictly inside the circumsphere, and
+        for exactly flat simplices, which have no circumsphere.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For malformed points or simplices, or ``rtol`` outside (0, 1).
+
+    Examples
+    --------
+    >>> pts = [[0, 0], [1, 0], [0, 1], [1, 1.1]]
+    >>> empty_circumsphere_violations(pts, delaunay(pts).simplices)
+    array([False, False])
+    >>> other_diagonal = [[0, 1, 3], [0, 3, 2]]
+    >>> empty_circumsphere_violations(pts, other_diagonal)
+    array([ True,  True])
+    """
+    points, simplices = _as_simplices(points, simplices)
+    if not 0 < rtol < 1:
+        raise ValueError(f"rtol must be in (0, 1), got {rtol}")
+    centers, radii = circumspheres(points, simplices)
+    violated = ~np.isfinite(radii)
+    finite = np.flatnonzero(~violated)
+    if len(finite) and len(points):
+        inside = cKDTree(points).query_ball_point(
+            centers[finite], radii[finite] * (1 - rtol), return_length=True)
+        violated[finite] = inside > 0
+    return violated

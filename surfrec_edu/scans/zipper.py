@@ -1,0 +1,1021 @@
+"""Zippering range images into one mesh (Turk and Levoy 1994).
+
+A range scanner gives one triangle mesh per view (chapter 10), and after
+registration (chapter 11) the meshes overlap. Turk and Levoy [1]_ turned such
+a set of partial meshes into a single surface in three steps, and this module
+follows them:
+
+1. **Redundancy removal** (:func:`remove_redundant`). Where two meshes
+   cover the same piece of surface, triangles are eaten away from the
+   boundaries inward, alternating between the meshes, as long as a triangle
+   lies within a tolerance of the other mesh and the nearest points there are
+   not on the other mesh's boundary. The two fronts stop where they meet:
+   the meshes then overlap only in a thin band along a *seam*.
+2. **Clipping and zipping** (:func:`clip`). Turk and Levoy clip one mesh's
+   boundary against the other exactly, adding the intersection points as new
+   vertices. This module uses a simpler variant, stated honestly: the newer
+   mesh's boundary triangles that still lie over the other mesh's interior
+   are discarded whole (so the overlap becomes a narrow gap, less than one
+   triangle wide), and the gap is closed by a strip of triangles built by a
+   merge walk along the two facing boundary chains (the zipper itself).
+   :func:`remove_slivers` then collapses the very short edges such a strip
+   can make.
+3. **Consensus geometry** (:func:`consensus`). Each vertex is moved, along
+   its normal, to the confidence-weighted average of the positions that all
+   the overlapping scans give for that piece of surface, so that the final
+   mesh uses the measurements of every scan, not only those of the scan
+   whose triangles survived.
+
+:func:`zipper` runs the three steps over a list of meshes: starting from the
+scan that overlaps the others most, it adds the scan overlapping the merged
+mesh most, one at a time.
+
+Every mesh is a pair ``(vertices, faces)`` in one common (world) frame; the
+faces of all meshes must be oriented the same way (for scans, facing the
+scanner: :func:`surfrec_edu.range_images.triangulate` does this).
+
+References
+----------
+.. [1] G. Turk and M. Levoy, "Zippered polygon meshes from range images",
+   Proceedings of SIGGRAPH '94, pp. 311-318, 1994.
+"""
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .._validation import as_faces, as_points
+from ..foundations.mesh import Mesh, _closest_points, _walk_loops, connected_components, vertex_normals
+
+__all__ = [
+    "nearest_faces",
+    "directed_boundary_loops",
+    "remove_redundant",
+    "merge_walk",
+    "clip",
+    "remove_slivers",
+    "consensus",
+    "zipper",
+]
+
+
+# --------------------------------------------------------------------------- input
+
+
+def _as_mesh(item, name="mesh"):
+    """Validate one mesh given as a Mesh or a ``(vertices, faces)`` pair."""
+    if not isinstance(item, (tuple, list)) or len(item) != 2:
+        raise TypeError(f"{name} must be a (vertices, faces) pair or a Mesh, got {type(item).__name__}")
+    vertices = as_points(item[0], dim=3, min_points=3, name=f"{name} vertices")
+    faces = as_faces(item[1], n_vertices=len(vertices), name=f"{name} faces")
+    if len(faces) == 0:
+        raise ValueError(f"{name} has no faces")
+    return Mesh(vertices, faces)
+
+
+def _check_distinct_faces(faces, name):
+    """Refuse a triangle listed twice (in either orientation): it breaks every edge count."""
+    keys = np.sort(faces, axis=1)
+    order = np.lexsort(keys.T[::-1])
+    same = (keys[order][1:] == keys[order][:-1]).all(axis=1)
+    if same.any():
+        first, second = sorted(order[np.flatnonzero(same)[0]:][:2])
+        raise ValueError(f"{name} lists a triangle twice (faces {first} and {second}, the "
+                         "same three vertices); remove the duplicates first")
+
+
+def _check_tolerance(tolerance):
+    try:
+        tolerance = float(tolerance)
+    except (TypeError, ValueError):
+        raise TypeError(f"tolerance must be a number, got {type(tolerance).__name__}") from None
+    if not np.isfinite(tolerance) or tolerance <= 0:
+        raise ValueError(f"tolerance must be a positive finite distance, got {tolerance}")
+    return tolerance
+
+
+def _check_angle(max_angle):
+    max_angle = float(max_angle)
+    if not 0 < max_angle <= np.pi:
+        raise ValueError(f"max_angle must be in (0, pi] radians, got {max_angle}")
+    return max_angle
+
+
+def _check_weights(weights, n, name):
+    if weights is None:
+        return np.ones(n)
+    weights = np.asarray(weights, dtype=np.float64)
+    if weights.shape != (n,):
+        raise ValueError(f"{name} must have one weight per vertex, shape ({n},), got {weights.shape}")
+    if not np.all(np.isfinite(weights)) or np.any(weights < 0):
+        raise ValueError(f"{name} must be finite and non-negative")
+    return weights
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _group(keys):
+    """Unique sorted keys and each key's group id (a sort-based ``np.unique``)."""
+    order = np.argsort(keys, kind="stable")
+    ordered = keys[order]
+    new = np.ones(len(keys), dtype=bool)
+    new[1:] = ordered[1:] != ordered[:-1]
+    inverse = np.empty(len(keys), dtype=np.int64)
+    inverse[order] = np.cumsum(new) - 1
+    return ordered[new], inverse
+
+
+class _Edges:
+    """Each face's three undirected edges as ids, for fast boundary updates."""
+
+    def __init__(self, faces, n_vertices):
+        half = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+        lo, hi = half.min(axis=1), half.max(axis=1)
+        keys, inverse = _group(lo * n_vertices + hi)
+        self.face_edges = inverse.reshape(-1, 3)
+        self.ends = np.stack([keys // n_vertices, keys % n_vertices], axis=1)
+        self.n_vertices = n_vertices
+
+    def boundary_vertices(self, alive):
+        """Vertices on an edge used by exactly one alive face."""
+        counts = np.bincount(self.face_edges[alive].ravel(), minlength=len(self.ends))
+        flags = np.zeros(self.n_vertices, dtype=bool)
+        flags[self.ends[counts == 1].ravel()] = True
+        return flags
+
+
+class _Peeling:
+    """One mesh's state during redundancy removal, updated incrementally.
+
+    Only faces whose three vertices have a nearby face on the other mesh can
+    ever go (``candidates``); the edge use counts and the boundary flags are
+    updated from the removed faces alone, so a round costs time in
+    proportion to the candidates, not to the whole mesh.
+    """
+
+    def __init__(self, faces, n_vertices, near):
+        self.faces = faces
+        self.near = near
+        self.edges = _Edges(faces, n_vertices)
+        self.alive = np.ones(len(faces), dtype=bool)
+        self.counts = np.bincount(self.edges.face_edges.ravel(),
+                                  minlength=len(self.edges.ends))
+        self.boundary = np.zeros(n_vertices, dtype=bool)
+        self.boundary[self.edges.ends[self.counts == 1].ravel()] = True
+        self.candidates = np.flatnonzero((near[faces] >= 0).all(axis=1))
+
+    def peel(self, other):
+        """Remove one ring of redundant boundary triangles; True if any went."""
+        self.candidates = self.candidates[self.alive[self.candidates]]
+        corners = self.faces[self.candidates]
+        target = self.near[corners]          # (k, 3): faces of the other mesh
+        touches = other.boundary[other.faces[target]].any(axis=2)
+        redundant = other.alive[target] & ~touches
+        remove = self.boundary[corners].any(axis=1) & redundant.all(axis=1)
+        if not remove.any():
+            return False
+        gone = self.candidates[remove]
+        self.alive[gone] = False
+        touched = self.edges.face_edges[gone].ravel()
+        np.subtract.at(self.counts, touched, 1)
+        opened = touched[self.counts[touched] == 1]
+        self.boundary[self.edges.ends[opened].ravel()] = True
+        return True
+
+
+def directed_boundary_loops(faces):
+    """The boundary loops of an oriented mesh, walked along its half-edges.
+
+    A boundary half-edge ``a -> b`` is one whose reverse no face uses; on a
+    consistently oriented mesh the faces lie to its left (seen from the side
+    the normals point to). Each loop follows these half-edges, so loops of
+    two meshes oriented alike run in opposite directions where the meshes
+    meet edge to edge: the fact :func:`clip` relies on.
+
+    Parameters
+    ----------
+    faces : array_like, shape (m, 3)
+
+    Returns
+    -------
+    loops : list of ndarray of int64
+        Vertex indices in walking order, first vertex not repeated. Where
+        several loops touch at a vertex the walk takes the first unused
+        half-edge there.
+
+    Examples
+    --------
+    >>> [loop.tolist() for loop in directed_boundary_loops([[0, 1, 2], [0, 2, 3]])]
+    [[0, 1, 2, 3]]
+    """
+    faces = as_faces(faces)
+    if len(faces) == 0:
+        return []
+    half = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    width = int(faces.max()) + 1
+    # A boundary half-edge: its undirected edge is used once.
+    _, inverse = _group(half.min(axis=1) * width + half.max(axis=1))
+    return _walk_loops(half[np.bincount(inverse)[inverse] == 1], directed=True)
+
+
+def nearest_faces(points, vertices, faces, *, k=2, max_distance=np.inf):
+    """Closest points on a mesh, searched among the faces around the nearest vertices.
+
+    The ``k`` mesh vertices nearest to each point (a k-d tree query) and the
+    faces around them are the candidates; the exact closest point on each
+    candidate (:func:`surfrec_edu.mesh.closest_point_on_triangle`) decides.
+    On meshes of well-shaped triangles, such as scans, this finds the true
+    closest point; it is much faster than the exact
+    :func:`surfrec_edu.mesh.point_mesh_distance` for points far from the
+    mesh, which need no answer here.
+
+    Parameters
+    ----------
+    points : array_like, shape (p, 3)
+    vertices : array_like, shape (n, 3)
+    faces : array_like, shape (m, 3)
+    k : int, optional
+        Nearest vertices whose faces are searched.
+    max_distance : float, optional
+        Points with no vertex this close get ``inf`` and face ``-1``.
+
+    Returns
+    -------
+    distance : ndarray of float64, shape (p,)
+    closest : ndarray of float64, shape (p, 3)
+    face : ndarray of int64, shape (p,)
+        ``-1`` where nothing was found.
+
+    Raises
+    ------
+    TypeError, ValueError
+        If an array has the wrong shape or non-finite values, a face does
+        not index the vertices, or ``k`` is not an integer of at least 1.
+
+    Examples
+    --------
+    >>> v = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0]])
+    >>> d, c, f = nearest_faces([[0.2, 0.2, 1.0]], v, [[0, 1, 2]])
+    >>> float(d[0]), int(f[0])
+    (1.0, 0)
+    """
+    points = as_points(points, dim=3, min_points=0)
+    vertices = as_points(vertices, dim=3, min_points=1, name="vertices")
+    faces = as_faces(faces, n_vertices=len(vertices))
+    distance = np.full(len(points), np.inf)
+    closest = np.full((len(points), 3), np.nan)
+    face = np.full(len(points), -1, dtype=np.int64)
+    if len(points) == 0 or len(faces) == 0:
+        return distance, closest, face
+    if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)):
+        raise TypeError(f"k must be an integer, got {type(k).__name__}")
+    if k < 1:
+        raise ValueError(f"k must be at least 1 (nearest vertices searched), got {k}")
+    k = int(min(k, len(vertices)))
+    _, near = cKDTree(vertices).query(points, k=k, distance_upper_bound=max_distance)
+    near = np.asarray(near).reshape(len(points), k)
+    # Faces around each vertex (CSR).
+    corner = faces.ravel()
+    order = np.argsort(corner, kind="stable")
+    starts = np.searchsorted(corner[order], np.arange(len(vertices) + 2))
+    valid = near < len(vertices)
+    point_index = np.repeat(np.arange(len(points)), k)[valid.ravel()]
+    vertex_index = near.ravel()[valid.ravel()]
+    counts = starts[vertex_index + 1] - starts[vertex_index]
+    pair_point = np.repeat(point_index, counts)
+    first = np.repeat(starts[vertex_index] - np.cumsum(counts) + counts, counts)
+    pair_face = order[first + np.arange(counts.sum())] // 3
+    if len(pair_face) == 0:
+        return distance, closest, face
+    corners = vertices[faces[pair_face]].transpose(1, 0, 2)
+    q = _closest_points(points[pair_point], *corners)[0]
+    gap = np.linalg.norm(points[pair_point] - q, axis=1)
+    best = np.full(len(points), np.inf)
+    np.minimum.at(best, pair_point, gap)
+    hit = np.flatnonzero(gap == best[pair_point])
+    _, keep = np.unique(pair_point[hit], return_index=True)
+    hit = hit[keep]
+    distance[pair_point[hit]] = gap[hit]
+    closest[pair_point[hit]] = q[hit]
+    face[pair_point[hit]] = pair_face[hit]
+    return distance, closest, face
+
+
+def _nearest_on(points, normals, other, other_normals, tolerance, cos_angle):
+    """For each point: its nearest face of ``other`` if close and facing alike, else -1."""
+    distance, _, face = nearest_faces(points, *other, k=1, max_distance=3 * tolerance)
+    ok = (distance <= tolerance)
+    ok[ok] &= np.einsum("ij,ij->i", normals[ok], other_normals[face[ok]]) >= cos_angle
+    return np.where(ok, face, -1)
+
+
+def _face_normals(vertices, faces):
+    p = vertices[faces]
+    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+
+
+# --------------------------------------------------------------------------- step 1
+
+
+def remove_redundant(mesh_a, mesh_b, *, tolerance, max_angle=np.pi / 3,
+                     max_rounds=10000):
+    """Remove the triangles two meshes both have, from the boundaries inward.
+
+    A vertex of one mesh is *redundant* when the other mesh has a point
+    within ``tolerance`` of it, the surface there faces the same way (the
+    vertex normal and the nearest face's normal within ``max_angle``), and
+    that nearest face is still present and does not touch the other mesh's
+    current boundary. A triangle touching its mesh's boundary is removed
+    when its three vertices are redundant. Rounds alternate: one ring of
+    triangles is removed from ``mesh_a``, then one from ``mesh_b`` against
+    what is left of ``mesh_a``, until neither changes. The two fronts eat
+    through the overlap toward each other and stop where they meet, so the
+    meshes keep covering the surface and overlap only along a thin seam.
+
+    The nearest face of each vertex is found once, on the full other mesh
+    (:func:`nearest_faces`: exact closest points on the faces around the
+    nearest vertex); a vertex whose nearest face has been removed counts as
+    not redundant (its nearest remaining point is then on the other mesh's
+    boundary, or far). Each round then costs time in proportion to the
+    triangles that could still go (see ``_Peeling``).
+
+    Parameters
+    ----------
+    mesh_a, mesh_b : Mesh or (vertices, faces)
+        Meshes in one frame, oriented alike.
+    tolerance : float
+        Distance within which a vertex counts as lying on the other mesh
+        (keyword-only); a few sample spacings, below the thickness of the
+        thinnest part of the object.
+    max_angle : float, optional
+        Largest angle in radians between a vertex normal and the normal of
+        the other mesh's nearest face for the vertex to count as redundant;
+        it keeps the two sides of a thin part from eating each other.
+    max_rounds : int, optional
+        A safety bound on the number of rounds.
+
+    Returns
+    -------
+    mesh_a, mesh_b : Mesh
+        The same vertex arrays (so per-vertex weights still line up); only
+        the faces that survive.
+
+    Raises
+    ------
+    ValueError
+        If a mesh has no faces, or ``tolerance`` or ``max_angle`` is out of
+        range.
+
+    Examples
+    --------
+    >>> from surfrec_edu import mesh
+    >>> v, f = mesh.sphere_mesh(3)
+    >>> cap_a = (v, f[v[f].mean(axis=1)[:, 2] > -0.3])
+    >>> cap_b = (v, f[v[f].mean(axis=1)[:, 2] < 0.3])
+    >>> a, b = remove_redundant(cap_a, cap_b, tolerance=1e-3)
+    >>> len(a.faces) + len(b.faces) < len(cap_a[1]) + len(cap_b[1])
+    True
+    """
+    a = _as_mesh(mesh_a, "mesh_a")
+    b = _as_mesh(mesh_b, "mesh_b")
+    tolerance = _check_tolerance(tolerance)
+    cos_angle = np.cos(_check_angle(max_angle))
+    # Each vertex's nearest face on the other mesh (-1: none close, alike).
+    near_a = _nearest_on(a.vertices, vertex_normals(*a), b,
+                         _face_normals(*b), tolerance, cos_angle)
+    near_b = _nearest_on(b.vertices, vertex_normals(*b), a,
+                         _face_normals(*a), tolerance, cos_angle)
+    sides = [_Peeling(a.faces, len(a.vertices), near_a),
+             _Peeling(b.faces, len(b.vertices), near_b)]
+    for _ in range(max_rounds):
+        changed_a = sides[0].peel(sides[1])
+        changed_b = sides[1].peel(sides[0])
+        if not (changed_a or changed_b):
+            break
+    alive_a, alive_b = sides[0].alive, sides[1].alive
+    return (Mesh(a.vertices, a.faces[alive_a]),
+            Mesh(b.vertices, b.faces[alive_b]))
+
+
+# --------------------------------------------------------------------------- step 2
+
+
+def _discard_overlap(kept, trimmed, tolerance, cos_angle, max_rounds=20):
+    """Faces of ``trimmed`` whose boundary triangles lying over ``kept``'s interior are gone."""
+    faces = trimmed.faces
+    kept_edges = _Edges(kept.faces, len(kept.vertices))
+    kept_boundary = kept_edges.boundary_vertices(np.ones(len(kept.faces), dtype=bool))
+    kept_normals = _face_normals(*kept)
+    alive = np.ones(len(faces), dtype=bool)
+    edges = _Edges(faces, len(trimmed.vertices))
+    normals = _face_normals(trimmed.vertices, faces)
+    for _ in range(max_rounds):
+        boundary = edges.boundary_vertices(alive)
+        candidates = np.flatnonzero(alive & boundary[faces].any(axis=1))
+        if len(candidates) == 0:
+            break
+        # Test each triangle's centroid and corners: any of them over the
+        # kept mesh's interior puts the triangle in the overlap.
+        corners_b = trimmed.vertices[faces[candidates]]
+        probes = np.concatenate([corners_b.mean(axis=1)[:, None], corners_b], axis=1)
+        probes = probes.reshape(-1, 3)
+        owner = np.repeat(np.arange(len(candidates)), 4)
+        distance, closest, face = nearest_faces(probes, *kept, k=1, max_distance=3 * tolerance)
+        found = face >= 0
+        owner, distance, closest, face = owner[found], distance[found], closest[found], face[found]
+        # Over the interior: close, facing alike, and the nearest point is not
+        # on the kept mesh's boundary (its face has a boundary vertex there).
+        corners = kept.vertices[kept.faces[face]]
+        at_corner = np.linalg.norm(corners - closest[:, None], axis=2)
+        nearest_corner = kept.faces[face, np.argmin(at_corner, axis=1)]
+        on_boundary_face = kept_boundary[kept.faces[face]].any(axis=1)
+        inside = ~on_boundary_face | ~kept_boundary[nearest_corner]
+        hit = ((distance <= tolerance) & inside
+               & (np.einsum("ij,ij->i", normals[candidates[owner]], kept_normals[face]) >= cos_angle))
+        over = np.zeros(len(candidates), dtype=bool)
+        over[owner[hit]] = True
+        if not over.any():
+            break
+        alive[candidates[over]] = False
+    return faces[alive]
+
+
+def _runs(flags):
+    """Maximal runs of True in a cyclic boolean array, as index arrays in order."""
+    n = len(flags)
+    if flags.all():
+        return [np.arange(n)]
+    shift = int(np.flatnonzero(~flags)[0])  # start just after a False
+    rolled = np.roll(flags, -shift)
+    runs, current = [], []
+    for i, flag in enumerate(rolled):
+        if flag:
+            current.append((i + shift) % n)
+        elif current:
+            runs.append(np.array(current))
+            current = []
+    if current:
+        runs.append(np.array(current))
+    return runs
+
+
+def merge_walk(s, a, points):
+    """The triangle strip zipping two facing boundary chains (a merge walk).
+
+    ``s`` follows its mesh's boundary half-edges; ``a`` is the facing chain
+    of the other mesh in *its* boundary direction, so ``a[::-1]`` runs
+    alongside ``s``. The walk keeps one vertex on each chain; at each step
+    it advances on the side whose new cross edge is shorter (the greedy rule
+    for triangulating the band between two polylines; ties advance on
+    ``s``), and when one chain is used up it finishes along the other. Each
+    triangle uses one boundary edge in reverse, as the neighbouring faces
+    need, so the strip is oriented like both meshes.
+
+    Parameters
+    ----------
+    s : array_like of int, shape (p,)
+        Vertex indices of the first chain, in its boundary direction.
+    a : array_like of int, shape (q,)
+        Vertex indices of the facing chain, in its own boundary direction
+        (so ``a[-1]`` is near ``s[0]``).
+    points : array_like, shape (n, 3)
+        Vertex positions.
+
+    Returns
+    -------
+    triangles : list of tuple of int
+        ``p + q - 2`` triangles: ``(s[i+1], s[i], a'[j])`` when advancing on
+        ``s`` and ``(a'[j], a'[j+1], s[i])`` when advancing on ``a' = a[::-1]``.
+
+    Examples
+    --------
+    >>> pts = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]])
+    >>> merge_walk([0, 1], [3, 2], pts)
+    [(1, 0, 2), (2, 3, 1)]
+    """
+    s = [int(x) for x in s]
+    a = [int(x) for x in a]
+    points = np.asarray(points, dtype=np.float64)
+    a = a[::-1]
+    i = j = 0
+    triangles = []
+    while i < len(s) - 1 or j < len(a) - 1:
+        if i == len(s) - 1:
+            advance_s = False
+        elif j == len(a) - 1:
+            advance_s = True
+        else:
+            advance_s = (np.linalg.norm(points[s[i + 1]] - points[a[j]])
+                         <= np.linalg.norm(points[s[i]] - points[a[j + 1]]))
+        if advance_s:
+            triangles.append((s[i + 1], s[i], a[j]))
+            i += 1
+        else:
+            triangles.append((a[j], a[j + 1], s[i]))
+            j += 1
+    return triangles
+
+
+def clip(mesh_a, mesh_b, *, tolerance, max_angle=np.pi / 3, max_step=4):
+    """Zip two meshes that meet along a seam into one mesh.
+
+    The simple, honest variant of Turk and Levoy's clipping step described
+    in the module docstring:
+
+    1. *discard the overlap*: triangles on ``mesh_b``'s boundary whose
+       centroid lies within ``tolerance`` of ``mesh_a``'s interior (facing
+       alike) are removed, repeatedly, so that ``mesh_b`` ends just short of
+       ``mesh_a``'s boundary;
+    2. *find the seam*: along each boundary loop of ``mesh_b``, the runs of
+       vertices within ``tolerance`` of ``mesh_a``'s boundary, split where
+       their nearest boundary vertices of ``mesh_a`` stop walking steadily
+       backward along one loop (on meshes oriented alike, facing boundaries
+       run in opposite directions); the chain of ``mesh_a``'s boundary
+       between the nearest vertices of a piece's two ends is the other side
+       of the seam;
+    3. *zip*: a merge walk along the two chains adds the triangle strip
+       between them. A strip triangle is kept only if its cross edges are
+       at most ``2 * tolerance`` long and none of its directed edges is
+       already used, so every edge of the result is in at most two faces,
+       consistently oriented, whatever the boundaries look like.
+
+    Parameters
+    ----------
+    mesh_a, mesh_b : Mesh or (vertices, faces)
+        Meshes oriented alike, typically the output of
+        :func:`remove_redundant`; ``mesh_a`` is kept whole.
+    tolerance : float
+        The seam width: how far apart two boundaries may be and still be
+        zipped (keyword-only).
+    max_angle : float, optional
+        As in :func:`remove_redundant`.
+    max_step : int, optional
+        A run is split where the nearest boundary vertices of ``mesh_a`` of
+        two consecutive run vertices are more than ``max_step`` edges apart
+        along ``mesh_a``'s boundary (or on different loops): there the two
+        boundaries do not face each other.
+
+    Returns
+    -------
+    Mesh
+        ``vertices`` are ``mesh_a``'s followed by ``mesh_b``'s (unchanged, so
+        index ``len(mesh_a.vertices) + i`` is ``mesh_b``'s vertex ``i``);
+        ``faces`` are ``mesh_a``'s, the surviving faces of ``mesh_b`` and the
+        strip.
+
+    Raises
+    ------
+    ValueError
+        If a mesh has no faces, or a parameter is out of range.
+
+    Examples
+    --------
+    >>> from surfrec_edu import mesh
+    >>> v, f = mesh.sphere_mesh(3)
+    >>> a, b = remove_redundant((v, f[v[f].mean(axis=1)[:, 2] > -0.3]),
+    ...                         (v, f[v[f].mean(axis=1)[:, 2] < 0.3]), tolerance=1e-3)
+    >>> zipped = clip(a, b, tolerance=0.15)
+    >>> int(mesh.connected_components(zipped.faces).max()) + 1
+    1
+    """
+    a = _as_mesh(mesh_a, "mesh_a")
+    b = _as_mesh(mesh_b, "mesh_b")
+    tolerance = _check_tolerance(tolerance)
+    cos_angle = np.cos(_check_angle(max_angle))
+    max_step = int(max_step)
+    if max_step < 1:
+        raise ValueError(f"max_step must be at least 1, got {max_step}")
+    b_faces = _discard_overlap(a, b, tolerance, cos_angle)
+    offset = len(a.vertices)
+    vertices = np.concatenate([a.vertices, b.vertices])
+    faces = [a.faces, b_faces + offset]
+    loops_a = directed_boundary_loops(a.faces)
+    loops_b = directed_boundary_loops(b_faces) if len(b_faces) else []
+    if not loops_a or not loops_b:
+        return Mesh(vertices, np.concatenate(faces))
+    # Where each boundary vertex of a sits on its loop.
+    a_ids = np.concatenate(loops_a)
+    a_loop = np.concatenate([np.full(len(loop), k)
+                             for k, loop in enumerate(loops_a)])
+    a_pos = np.concatenate([np.arange(len(loop)) for loop in loops_a])
+    tree = cKDTree(a.vertices[a_ids])
+    strip = []
+    # Every directed half-edge may occur once: then each edge has at most two
+    # faces, oriented consistently, whatever the boundaries look like.
+    width = len(vertices)
+    all_faces = np.concatenate(faces)
+    seam_vertices = np.zeros(width, dtype=bool)
+    seam_vertices[a_ids] = True
+    seam_vertices[np.concatenate(loops_b) + offset] = True
+    all_faces = all_faces[seam_vertices[all_faces].any(axis=1)]
+    keys = all_faces[:, [0, 1, 2]] * width + all_faces[:, [1, 2, 0]]
+    half = set(keys.ravel().tolist())
+    for loop in loops_b:
+        distance, nearest = tree.query(b.vertices[loop])
+        for run in _runs(distance <= tolerance):
+            # Split the run where its nearest vertices of a leave their loop
+            # or stop walking backward along it in small steps.
+            near = nearest[run]
+            loop_id, pos = a_loop[near], a_pos[near]
+            sizes = np.array([len(loops_a[k]) for k in loop_id])
+            step = (pos[:-1] - pos[1:]) % sizes[:-1]
+            cut = np.flatnonzero((loop_id[:-1] != loop_id[1:])
+                                 | (step > max_step))
+            for piece in np.split(np.arange(len(run)), cut + 1):
+                if len(piece) < 2:
+                    continue
+                chain_loop = loops_a[loop_id[piece[0]]]
+                # a's chain runs from near the piece's end to near its start
+                start, stop = pos[piece[-1]], pos[piece[0]]
+                length = (stop - start) % len(chain_loop) + 1
+                if length > max_step * len(piece):
+                    continue
+                steps = (start + np.arange(length)) % len(chain_loop)
+                chain = chain_loop[steps]
+                s_chain = loop[run[piece]] + offset
+                for tri in merge_walk(s_chain, chain, vertices):
+                    keys = [tri[0] * width + tri[1], tri[1] * width + tri[2],
+                            tri[2] * width + tri[0]]
+                    p = vertices[list(tri)]
+                    cross = np.linalg.norm(p[:2] - p[2], axis=1).max()
+                    fresh = not any(key in half for key in keys)
+                    if cross <= 2 * tolerance and fresh:
+                        half.update(keys)
+                        strip.append(tri)
+    if strip:
+        faces.append(np.array(strip, dtype=np.int64))
+    return Mesh(vertices, np.concatenate(faces))
+
+
+def remove_slivers(vertices, faces, *, min_length, candidates=None):
+    """Collapse edges shorter than ``min_length``, keeping the mesh edge-manifold.
+
+    Zipping can put a vertex of one mesh very close to a vertex of the
+    other; the strip triangles there are slivers (needles), useless and bad
+    for any later computation. Each short edge ``(u, v)``, shortest first,
+    is collapsed to its midpoint when the *link condition* holds: the
+    vertices adjacent to both ``u`` and ``v`` are exactly the apexes of the
+    one or two faces on the edge, and an interior edge does not join two
+    boundary vertices. That condition is what keeps the collapse from
+    pinching the surface or creating an edge in three faces. The one or two
+    faces on the edge disappear.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3)
+    faces : array_like, shape (m, 3)
+    min_length : float
+        Edges shorter than this are collapsed where allowed (keyword-only).
+    candidates : array_like of int, shape (k,), optional
+        Only edges of these faces are considered (for example the strip of
+        :func:`clip`); all faces by default.
+
+    Returns
+    -------
+    Mesh
+        Moved vertices (same indexing; collapsed vertices are no longer
+        used) and the remaining faces.
+
+    Raises
+    ------
+    ValueError
+        If ``min_length`` is negative or the input is malformed.
+
+    Examples
+    --------
+    >>> v = np.array([[0., 0, 0], [1, 0, 0], [0, 1, 0], [1e-4, 1, 0], [1, 1, 0]])
+    >>> result = remove_slivers(v, [[0, 1, 2], [1, 3, 2], [1, 4, 3]], min_length=0.01)
+    >>> len(result.faces)
+    2
+    """
+    vertices = as_points(vertices, dim=3, min_points=0, name="vertices").copy()
+    faces = as_faces(faces, n_vertices=len(vertices)).copy()
+    min_length = float(min_length)
+    if not min_length >= 0:
+        raise ValueError(f"min_length must be non-negative, got {min_length}")
+    pool = faces if candidates is None else faces[np.asarray(candidates, dtype=np.int64)]
+    pairs = np.concatenate([pool[:, [0, 1]], pool[:, [1, 2]], pool[:, [2, 0]]])
+    pairs = np.unique(np.sort(pairs, axis=1), axis=0)
+    length = np.linalg.norm(vertices[pairs[:, 0]] - vertices[pairs[:, 1]], axis=1)
+    short = pairs[length < min_length][np.argsort(length[length < min_length])]
+    alive = np.ones(len(faces), dtype=bool)
+    if len(short) == 0:
+        return Mesh(vertices, faces)
+    # Faces around each vertex, as Python sets (only the vertices that matter).
+    corner_vertex = faces.ravel()
+    order = np.argsort(corner_vertex, kind="stable")
+    starts = np.searchsorted(corner_vertex[order], np.arange(len(vertices) + 1))
+    cache = {}
+
+    def faces_of(x):
+        if x not in cache:
+            cache[x] = set((order[starts[x]:starts[x + 1]] // 3).tolist())
+        return cache[x]
+
+    def neighbours(x):
+        return {int(w) for f in faces_of(x) for w in faces[f]} - {x}
+
+    def on_boundary(x):
+        counts = {}
+        for f in faces_of(x):
+            for w in faces[f]:
+                counts[int(w)] = counts.get(int(w), 0) + 1
+        return any(c == 1 for w, c in counts.items() if w != x)
+
+    for u, v in short.tolist():
+        shared = faces_of(u) & faces_of(v)
+        if not shared or len(shared) > 2:
+            continue
+        apexes = {int(w) for f in shared for w in faces[f]} - {u, v}
+        if neighbours(u) & neighbours(v) != apexes:
+            continue
+        if len(shared) == 2 and on_boundary(u) and on_boundary(v):
+            continue
+        for x in apexes | {u}:
+            faces_of(x)  # fill the cache before faces change
+        for f in shared:
+            alive[f] = False
+            for w in faces[f]:
+                faces_of(int(w)).discard(f)
+        for f in faces_of(v):
+            faces[f][faces[f] == v] = u
+            faces_of(u).add(f)
+        cache[v] = set()
+        vertices[u] = (vertices[u] + vertices[v]) / 2
+    return Mesh(vertices, faces[alive])
+
+
+# --------------------------------------------------------------------------- step 3
+
+
+def consensus(vertices, faces, scans, *, tolerance, weights=None,
+              max_angle=np.pi / 3):
+    """Move each vertex to the weighted average of the scans' surfaces there.
+
+    For every vertex ``x`` with unit normal ``n`` and every scan that has a
+    point ``p`` within ``tolerance`` of ``x`` on a face whose normal is within
+    ``max_angle`` of ``n``, the scan's confidence ``w`` at ``p``
+    (interpolated from its vertex weights) is recorded; the vertex moves to
+
+    .. math:: x' = x + n \\, \\frac{\\sum w \\, n \\cdot (p - x)}{\\sum w},
+
+    the weighted average along its normal, as Turk and Levoy do. Moving
+    only along the normal keeps the triangles from sliding over each other.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 3)
+    faces : array_like, shape (m, 3)
+        The zippered mesh.
+    scans : sequence of Mesh or (vertices, faces)
+        The original meshes of all scans, in the same frame.
+    tolerance : float
+        How far a scan may be and still vote (keyword-only).
+    weights : sequence of array_like or None, optional
+        Per scan, one non-negative confidence per scan vertex (for example
+        :func:`surfrec_edu.range_images.confidence` at the scan's valid
+        pixels); all ones by default.
+    max_angle : float, optional
+
+    Returns
+    -------
+    vertices : ndarray of float64, shape (n, 3)
+        The moved vertices (vertices no scan votes for, or whose votes
+        weigh zero in total, stay put).
+
+    Raises
+    ------
+    ValueError
+        If ``weights`` does not match ``scans``, or a parameter is out of
+        range.
+
+    Examples
+    --------
+    >>> from surfrec_edu import mesh
+    >>> v, f = mesh.sphere_mesh(2)
+    >>> lifted = consensus(v, f, [(v * 1.01, f), (v * 0.99, f)], tolerance=0.05)
+    >>> bool(np.allclose(np.linalg.norm(lifted, axis=1), 1.0, atol=1e-3))
+    True
+    """
+    vertices = as_points(vertices, dim=3, min_points=1, name="vertices")
+    faces = as_faces(faces, n_vertices=len(vertices))
+    tolerance = _check_tolerance(tolerance)
+    cos_angle = np.cos(_check_angle(max_angle))
+    scans = [_as_mesh(s, f"scans[{k}]") for k, s in enumerate(scans)]
+    if weights is None:
+        weights = [None] * len(scans)
+    if len(weights) != len(scans):
+        raise ValueError(f"weights has {len(weights)} entries "
+                         f"for {len(scans)} scans")
+    normals = vertex_normals(vertices, faces)
+    total = np.zeros(len(vertices))
+    shift = np.zeros(len(vertices))
+    used = np.unique(faces)
+    x, n = vertices[used], normals[used]
+    for k, (scan, w) in enumerate(zip(scans, weights)):
+        w = _check_weights(w, len(scan.vertices), f"weights[{k}]")
+        distance, closest, face = nearest_faces(x, *scan, k=1,
+                                                max_distance=3 * tolerance)
+        found = face >= 0
+        face = np.where(found, face, 0)
+        closest = np.where(found[:, None], closest, x)
+        scan_normals = _face_normals(*scan)[face]
+        facing = np.einsum("ij,ij->i", n, scan_normals) >= cos_angle
+        vote = (distance <= tolerance) & facing
+        # Barycentric interpolation of the scan's weights at the closest point.
+        corners = scan.vertices[scan.faces[face]]
+        bary = _barycentric(closest, corners)
+        wk = np.einsum("ij,ij->i", bary, w[scan.faces[face]]) * vote
+        total[used] += wk
+        shift[used] += wk * np.einsum("ij,ij->i", closest - x, n)
+    moved = vertices.copy()
+    has = total > 0
+    moved[has] += normals[has] * (shift[has] / total[has])[:, None]
+    return moved
+
+
+def _barycentric(points, corners):
+    """Barycentric coordinates of points on (or near) triangles, clipped to [0, 1]."""
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    v0, v1, v2 = b - a, c - a, points - a
+    d00, d01, d11 = (np.einsum("ij,ij->i", p, q) for p, q in ((v0, v0), (v0, v1), (v1, v1)))
+    d20, d21 = np.einsum("ij,ij->i", v2, v0), np.einsum("ij,ij->i", v2, v1)
+    den = d00 * d11 - d01 * d01
+    safe = np.where(den > 0, den, 1.0)
+    v = np.where(den > 0, (d11 * d20 - d01 * d21) / safe, 1 / 3)
+    w = np.where(den > 0, (d00 * d21 - d01 * d20) / safe, 1 / 3)
+    bary = np.clip(np.stack([1 - v - w, v, w], axis=1), 0.0, 1.0)
+    return bary / bary.sum(axis=1, keepdims=True)
+
+
+# --------------------------------------------------------------------------- all together
+
+
+def _origin(index, n):
+    """Rows ``(mesh index, vertex index)`` for the ``n`` vertices of one mesh."""
+    return np.stack([np.full(n, index), np.arange(n)], axis=1)
+
+
+def _compact(zipped, origin):
+    """Drop the vertices no face uses; the origin table follows."""
+    used = np.unique(zipped.faces)
+    renumber = np.full(len(zipped.vertices), -1)
+    renumber[used] = np.arange(len(used))
+    return Mesh(zipped.vertices[used], renumber[zipped.faces]), origin[used]
+
+
+def _faces_flag(faces, flag, subset):
+    """``flag`` of the rows of ``faces`` that are in ``subset``, in its order."""
+    if len(subset) == 0:
+        return np.zeros(0, dtype=bool)
+    width = int(max(faces.max(), subset.max())) + 1
+    keys = (faces[:, 0] * width + faces[:, 1]) * width + faces[:, 2]
+    wanted = (subset[:, 0] * width + subset[:, 1]) * width + subset[:, 2]
+    order = np.argsort(keys)
+    where = order[np.searchsorted(keys[order], wanted)]
+    return flag[where]
+
+
+def _overlap(tree, points, tolerance):
+    """Fraction of ``points`` within ``tolerance`` of the tree's points."""
+    distance, _ = tree.query(points, distance_upper_bound=tolerance)
+    return float(np.mean(np.isfinite(distance)))
+
+
+def zipper(meshes, *, tolerance, weights=None, max_angle=np.pi / 3, seam=None,
+           sliver_length=None, consensus_geometry=True, min_component=50,
+           return_origin=False):
+    """Zipper a list of overlapping meshes into one (Turk and Levoy 1994).
+
+    Starting from the mesh that overlaps the others most, the mesh that
+    overlaps the merged result most is added, one at a time: redundant
+    triangles are removed from both (:func:`remove_redundant`), the seam is
+    zipped (:func:`clip`), and after the last mesh the slivers are removed
+    (:func:`remove_slivers`) and the vertices moved to the consensus of all
+    the scans (:func:`consensus`). Components with fewer than
+    ``min_component`` faces (specks of noise that no other scan confirms)
+    are dropped at the end.
+
+    Parameters
+    ----------
+    meshes : sequence of Mesh or (vertices, faces)
+        At least one mesh, all in one frame and oriented alike.
+    tolerance : float
+        Distance within which two meshes are taken to describe the same
+        surface (keyword-only): a few sample spacings, above the
+        registration error, below the thickness of thin parts.
+    weights : sequence of array_like or None, optional
+        Per mesh, one confidence per vertex, used by the consensus step.
+    max_angle : float, optional
+        Normals further apart than this (radians) never count as the same
+        surface.
+    seam : float, optional
+        How far apart two boundaries may be and still be zipped;
+        ``tolerance`` by default.
+    sliver_length : float, optional
+        Strip edges shorter than this are collapsed; by default a fifth of
+        the median edge length of the input.
+    consensus_geometry : bool, optional
+        Run the consensus step (default True).
+    min_component : int, optional
+        Drop connected components with fewer faces.
+    return_origin : bool, optional
+        Also return, per output vertex, the index of its input mesh and its
+        index there.
+
+    Returns
+    -------
+    vertices : ndarray of float64, shape (n, 3)
+    faces : ndarray of int64, shape (m, 3)
+    origin : ndarray of int64, shape (n, 2)
+        Only with ``return_origin``: ``(mesh index, vertex index)``.
+
+    Raises
+    ------
+    ValueError
+        If ``meshes`` is empty, a mesh has no faces or lists a triangle
+        twice, ``weights`` does not match, a parameter is out of range, or
+        every component of the result has fewer than ``min_component``
+        faces.
+
+    Examples
+    --------
+    >>> from surfrec_edu import mesh
+    >>> v, f = mesh.sphere_mesh(3)
+    >>> top = (v, f[v[f].mean(axis=1)[:, 2] > -0.3])
+    >>> bottom = (v, f[v[f].mean(axis=1)[:, 2] < 0.3])
+    >>> zv, zf = zipper([top, bottom], tolerance=0.15)
+    >>> bool(mesh.is_edge_manifold(zf)), int(mesh.connected_components(zf).max()) + 1
+    (True, 1)
+    """
+    if isinstance(meshes, Mesh) or not isinstance(meshes, (list, tuple)):
+        raise TypeError("meshes must be a list of (vertices, faces) pairs")
+    if len(meshes) == 0:
+        raise ValueError("zipper needs at least one mesh")
+    meshes = [_as_mesh(m, f"meshes[{k}]") for k, m in enumerate(meshes)]
+    for k, m in enumerate(meshes):
+        _check_distinct_faces(m.faces, f"meshes[{k}]")
+    tolerance = _check_tolerance(tolerance)
+    seam = tolerance if seam is None else _check_tolerance(seam)
+    _check_angle(max_angle)
+    if weights is not None:
+        if len(weights) != len(meshes):
+            raise ValueError(f"weights has {len(weights)} entries "
+                             f"for {len(meshes)} meshes")
+        weights = [_check_weights(w, len(m.vertices), f"weights[{k}]")
+                   for k, (m, w) in enumerate(zip(meshes, weights))]
+    if sliver_length is None:
+        lengths = np.concatenate([np.linalg.norm(v[f[:, 0]] - v[f[:, 1]], axis=1)
+                                  for v, f in meshes])
+        sliver_length = 0.2 * float(np.median(lengths))
+
+    # Order: the mesh overlapping the others most first, then greedily.
+    trees = [cKDTree(m.vertices) for m in meshes]
+    remaining = list(range(len(meshes)))
+    scores = [sum(_overlap(trees[j], meshes[i].vertices[::10], tolerance)
+                  for j in remaining if j != i) for i in remaining]
+    first = remaining.pop(int(np.argmax(scores)))
+    merged = meshes[first]
+    origin = _origin(first, len(merged.vertices))
+    strip = np.zeros(len(merged.faces), dtype=bool)  # faces made by zipping
+    while remaining:
+        tree = cKDTree(merged.vertices[np.unique(merged.faces)])
+        overlaps = [_overlap(tree, meshes[i].vertices[::10], tolerance)
+                    for i in remaining]
+        k = remaining.pop(int(np.argmax(overlaps)))
+        a, b = remove_redundant(merged, meshes[k], tolerance=tolerance,
+                                max_angle=max_angle)
+        zipped = clip(a, b, tolerance=seam, max_angle=max_angle)
+        # Strip faces use vertices of both meshes; a's faces keep their flag.
+        new = zipped.faces[len(a.faces):]
+        n_a = len(a.vertices)
+        strip = np.concatenate([
+            _faces_flag(merged.faces, strip, a.faces),
+            (new < n_a).any(axis=1) & (new >= n_a).any(axis=1)])
+        origin = np.concatenate([origin, _origin(k, len(b.vertices))])
+        merged, origin = _compact(zipped, origin)
+
+    vertices, faces = merged
+    if len(meshes) > 1 and sliver_length > 0:
+        vertices, faces = remove_slivers(vertices, faces,
+                                         min_length=sliver_length,
+                                         candidates=np.flatnonzero(strip))
+    if min_component > 0 and len(faces):
+        labels = connected_components(faces)
+        sizes = np.bincount(labels)
+        if sizes.max() < min_component:
+            # Dropping them all would return an empty mesh as the answer.
+            raise ValueError(
+                "every component of the zippered mesh has fewer than "
+                f"min_component = {min_component} faces (the largest has "
+                f"{sizes.max()}): lower min_component for small meshes; "
+                "meshes that overlap zip into one piece with a tolerance "
+                "of a few sample spacings")
+        faces = faces[sizes[labels] >= min_component]
+    if consensus_geometry and len(meshes) > 1 and len(faces):
+        vertices = consensus(vertices, faces, meshes, tolerance=tolerance,
+                             weights=weights, max_angle=max_angle)
+    (vertices, faces), origin = _compact(Mesh(vertices, faces), origin)
+    return (vertices, faces, origin) if return_origin else (vertices, faces)
