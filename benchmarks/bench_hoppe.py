@@ -28,7 +28,7 @@ import numpy as np
 from surfrec_edu import datasets
 from surfrec_edu.foundations import mesh, normals
 from surfrec_edu.implicit import hoppe
-from surfrec_edu.scans.marching_cubes import marching_cubes
+from surfrec_edu.scans.marching_cubes import isosurface
 
 
 def timed(func):
@@ -54,7 +54,7 @@ def main():
                                                          band=1e9)
     # the dense field with Hoppe's undefined points filled: extraction alone
     filled = np.where(np.isfinite(values), values, np.nanmax(values))
-    extraction = lambda: marching_cubes(filled, 0.0, spacing=spacing, origin=origin)  # noqa: E731
+    extraction = lambda: isosurface(filled, 0.0, spacing=spacing, origin=origin)  # noqa: E731
 
     try:
         import open3d as o3d

@@ -66,7 +66,7 @@ def _measure(kind, size):
         x, y, z = np.meshgrid(axis, axis, axis, indexing="ij", sparse=True)
         volume = np.sqrt(x * x + y * y + z * z) - 1.0
         start = time.perf_counter()
-        marching_cubes.marching_cubes(volume, 0.0)
+        marching_cubes.isosurface(volume, 0.0)
         seconds = time.perf_counter() - start
     elif kind == "vrip":
         from surfrec_edu import datasets

@@ -16,7 +16,7 @@ from surfrec_edu.foundations import mesh
 def true_surface_points(surface, resolution=96):
     """Dense points on the true surface: marching-cubes vertices projected onto it."""
     volume, spacing, origin = mc.sample_implicit(surface.implicit, surface.bounds, resolution)
-    vertices, _ = mc.marching_cubes(volume, 0.0, spacing=spacing, origin=origin)
+    vertices, _ = mc.isosurface(volume, 0.0, spacing=spacing, origin=origin)
     projected, converged = surface.project(vertices)
     return projected[converged]
 

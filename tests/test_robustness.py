@@ -426,7 +426,7 @@ def test_marching_cubes_hostile_volumes(shape, seed, kind):
         volume[tuple(rng.integers(0, s) for s in shape)] = np.nan
     if kind == "level":
         volume = np.round(volume)                # many corners exactly on the level 0
-    result, ok = _run(lambda v: marching_cubes.marching_cubes(v, 0.0), volume)
+    result, ok = _run(lambda v: marching_cubes.isosurface(v, 0.0), volume)
     if not ok:
         assert min(shape) < 2 or kind == "nan" or kind == "constant"
         return
@@ -438,7 +438,7 @@ def test_marching_cubes_hostile_volumes(shape, seed, kind):
     assert ((vertices >= lo - 1e-9) & (vertices <= hi + 1e-9)).all()
     assert mesh.is_edge_manifold(faces) if len(faces) else True
     assert len(np.unique(faces)) == len(vertices)     # every vertex in a triangle
-    again = marching_cubes.marching_cubes(volume.copy(), 0.0)
+    again = marching_cubes.isosurface(volume.copy(), 0.0)
     assert _same(result, again)
 
 
@@ -464,8 +464,8 @@ def test_tunnel_cells_on_hostile_volumes(shape, seed, kind):
     assert {tuple(c) for c in tunnels} <= {tuple(c) for c in ambiguous}
     # each tube lowers the Euler characteristic by 2 (the level set may reach
     # the volume's boundary here: chi of a surface with boundary)
-    faces = marching_cubes.marching_cubes(volume, 0.0)[1]
-    decider = marching_cubes.marching_cubes(volume, 0.0, method="decider")[1]
+    faces = marching_cubes.isosurface(volume, 0.0)[1]
+    decider = marching_cubes.isosurface(volume, 0.0, method="decider")[1]
     assert mesh.euler_characteristic(decider) - mesh.euler_characteristic(faces) == 2 * len(tunnels)
 
 # ================================================================ the scanning half

@@ -455,7 +455,7 @@ def extract_surface(values, spacing=(1.0, 1.0, 1.0),
         return empty
     top = np.abs(values[~undefined] - level).max()
     filled = np.where(undefined, level + 2.0 * top + 1.0, values)
-    vertices, faces = _mc.marching_cubes(filled, level, spacing=spacing,
+    vertices, faces = _mc.isosurface(filled, level, spacing=spacing,
                                          origin=origin)
     if len(faces) == 0 or not undefined.any():
         return vertices, faces

@@ -46,7 +46,7 @@ import numpy as np
 import scipy.fft
 
 from .._validation import as_points
-from ..scans.marching_cubes import marching_cubes
+from ..scans.marching_cubes import isosurface
 
 __all__ = [
     "IndicatorGrid",
@@ -480,4 +480,4 @@ def reconstruct(points, normals=None, resolution=64, *, padding=0.1,
         points, normals, resolution, padding=padding, smoothing=smoothing,
         density_weighting=density_weighting, k=k)
     # marching_cubes faces larger values; -chi grows outward.
-    return marching_cubes(-chi, -iso, spacing=spacing, origin=origin)
+    return isosurface(-chi, -iso, spacing=spacing, origin=origin)

@@ -45,7 +45,7 @@ import scipy.sparse.linalg
 from scipy.spatial import cKDTree
 
 from .._validation import as_points
-from ..scans.marching_cubes import marching_cubes
+from ..scans.marching_cubes import isosurface
 
 __all__ = [
     "KERNELS",
@@ -497,4 +497,4 @@ def reconstruct(points, normals=None, resolution=64, *, kernel="wendland",
     points = as_points(points, dim=3)
     volume, origin, spacing = function_on_grid(model, points, resolution,
                                                padding=padding, band=band)
-    return marching_cubes(volume, 0.0, spacing=spacing, origin=origin)
+    return isosurface(volume, 0.0, spacing=spacing, origin=origin)

@@ -116,6 +116,7 @@ __all__ = [
     "interior_ambiguous_cells",
     "tunnel_cells",
     "tunnel_ring",
+    "isosurface",
     "marching_cubes",
     "resample_trilinear",
     "sample_implicit",
@@ -1424,8 +1425,8 @@ def tunnel_cells(volume, level=0.0):
     return _corner_indices(base[cells], volume.shape)
 
 
-def marching_cubes(volume, level=0.0, *, spacing=(1.0, 1.0, 1.0),
-                   origin=(0.0, 0.0, 0.0), method="trilinear"):
+def isosurface(volume, level=0.0, *, spacing=(1.0, 1.0, 1.0),
+               origin=(0.0, 0.0, 0.0), method="trilinear"):
     """A triangle mesh of the level set ``{volume = level}``.
 
     Every cell's case index is computed at once; the active cells (neither
@@ -1503,7 +1504,7 @@ def marching_cubes(volume, level=0.0, *, spacing=(1.0, 1.0, 1.0),
     --------
     >>> x = np.linspace(-1, 1, 20)
     >>> field = np.sqrt((x[:, None, None]**2 + x[None, :, None]**2 + x[None, None, :]**2)) - 0.6
-    >>> vertices, faces = marching_cubes(field, spacing=x[1] - x[0], origin=(-1, -1, -1))
+    >>> vertices, faces = isosurface(field, spacing=x[1] - x[0], origin=(-1, -1, -1))
     >>> bool(np.allclose(np.linalg.norm(vertices, axis=1), 0.6, atol=0.02))
     True
     """
@@ -1724,3 +1725,15 @@ def ambiguity_example():
     block[1, 0, 0] = block[1, 1, 1] = 1.0  # ... and the shared face: diagonal corners
     block[0, 0, 0] = 1.0                  # left cell: an edge with the shared face's corner
     return volume
+
+
+def marching_cubes(volume, level=0.0, *, spacing=(1.0, 1.0, 1.0),
+                   origin=(0.0, 0.0, 0.0), method="trilinear"):
+    """The same as :func:`isosurface` (its name in earlier versions).
+
+    Returns
+    -------
+    vertices : ndarray, shape (k, 3)
+    faces : ndarray of int, shape (m, 3)
+    """
+    return isosurface(volume, level, spacing=spacing, origin=origin, method=method)

@@ -889,7 +889,7 @@ def merge(range_images, resolution=256, carve=True, fill_holes=True, *,
     >>> scans = datasets.load_bunny_scans()           # doctest: +SKIP
     >>> vertices, faces = merge(scans, resolution=128)  # doctest: +SKIP
     """
-    from .marching_cubes import marching_cubes
+    from .marching_cubes import isosurface
 
     if fill_holes and not carve:
         raise ValueError("fill_holes needs carve=True: without carving no "
@@ -921,7 +921,7 @@ def merge(range_images, resolution=256, carve=True, fill_holes=True, *,
             index = tuple(index)
             field[index] = np.maximum(field[index], np.float32(truncation))
         field = clean_solid(field)
-    vertices, faces = marching_cubes(field, 0.0, spacing=grid.spacing,
+    vertices, faces = isosurface(field, 0.0, spacing=grid.spacing,
                                      origin=grid.origin)
     if not fill_holes and len(faces):
         # Only what the scans saw: cells whose eight corners have weight.

@@ -5,7 +5,7 @@ import pytest
 
 from surfrec_edu import datasets
 from surfrec_edu.implicit import rbf
-from surfrec_edu.scans.marching_cubes import marching_cubes
+from surfrec_edu.scans.marching_cubes import isosurface
 from surface_checks import assert_close_to_surface, assert_closed_manifold_of_genus
 
 WENDLAND = [  # surface, samples, resolution
@@ -42,7 +42,7 @@ def test_greedy_centre_reduction_uses_fewer_centres_and_keeps_the_surface():
     model = rbf.fit(sample.points, sample.normals, kernel="triharmonic", max_centres=1100)
     assert len(model.centres) <= 1100 < 3 * len(sample.points)
     volume, origin, spacing = rbf.function_on_grid(model, sample.points, 80)
-    v, f = marching_cubes(volume, 0.0, spacing=spacing, origin=origin)
+    v, f = isosurface(volume, 0.0, spacing=spacing, origin=origin)
     assert_closed_manifold_of_genus(v, f, 2, "greedy double torus")
     assert_close_to_surface(surface, v, f, "greedy double torus", fraction=0.01)
 
