@@ -521,7 +521,7 @@ def test_packaged_checksums_cover_every_remote_file():
     assert set(ds._REMOTE) <= set(sums)
     shared = DATA / "SHA256SUMS.txt"
     if shared.is_file():
-        assert (Path(ds.__file__).parent / "data" / "SHA256SUMS.txt").read_text() == shared.read_text()
+        assert (Path(ds.__file__).parents[1] / "data" / "SHA256SUMS.txt").read_text() == shared.read_text()
 
 
 # ---------------------------------------------------------------------------

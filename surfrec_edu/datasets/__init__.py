@@ -61,7 +61,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._validation import as_points
+from .._validation import as_points
 
 __all__ = [
     # analytic curves
@@ -1697,28 +1697,28 @@ def _readonly(*arrays):
 
 @functools.lru_cache(maxsize=32)
 def _cached_mesh(key):
-    from .foundations.io import read_mesh
+    from ..foundations.io import read_mesh
 
     return _readonly(*read_mesh(key[0]))
 
 
 @functools.lru_cache(maxsize=32)
 def _cached_points(key):
-    from .foundations.io import read_points
+    from ..foundations.io import read_points
 
     return _readonly(read_points(key[0]))[0]
 
 
 @functools.lru_cache(maxsize=32)
 def _cached_scan(key):
-    from .scans.range_images import read_stanford_range_grid
+    from ..scans.range_images import read_stanford_range_grid
 
     return _readonly(read_stanford_range_grid(key[0]).points)[0]
 
 
 @functools.lru_cache(maxsize=4)
 def _cached_conf(key):
-    from .scans.range_images import read_stanford_conf
+    from ..scans.range_images import read_stanford_conf
 
     poses = read_stanford_conf(key[0])
     for pose in poses.values():
@@ -1812,7 +1812,7 @@ def load_bunny_scans(aligned=True):
     >>> [s.name for s in scans][:3], scans[0].shape  # doctest: +SKIP
     (['bun000', 'bun045', 'bun090'], (400, 512))
     """
-    from .scans.range_images import RangeImage
+    from ..scans.range_images import RangeImage
 
     poses = _cached_conf(_file_key(fetch("stanford_bunny/data/bun.conf")))
     missing = [s for s in BUNNY_SCANS if s not in poses]
