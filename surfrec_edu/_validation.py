@@ -16,6 +16,7 @@ __all__ = [
     "as_integer",
     "as_number",
     "as_positive",
+    "as_neighbour_count",
     "as_points",
     "as_faces",
     "as_edges",
@@ -145,6 +146,35 @@ def as_positive(value, name, *, allow_none=False):
     if not (np.isfinite(value) and value > 0):
         raise ValueError(f"{name} must be a positive finite number, got {value}")
     return value
+
+
+def as_neighbour_count(k, n, *, name="k"):
+    """Check a neighbour count for fitting planes among ``n`` points.
+
+    Parameters
+    ----------
+    k : int
+        At least 3 (a plane needs three points) and at most ``n``.
+    n : int or float
+        How many points there are (``np.inf`` checks only the lower bound).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    TypeError
+        If ``k`` is not an integer.
+    ValueError
+        If ``k < 3`` or ``k > n``.
+    """
+    k = as_integer(k, name)
+    if k < 3:
+        raise ValueError(f"{name} must be at least 3 (a plane needs three points), got {k}")
+    if k > n:
+        raise ValueError(f"{name} = {k} neighbours requested but there are only {n} points")
+    return k
 
 
 def as_points(points, *, dim=None, min_points=1, name="points"):

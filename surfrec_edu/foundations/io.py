@@ -50,6 +50,8 @@ __all__ = [
     "read_mesh",
     "write_points",
     "write_mesh",
+    "read_ply_elements",
+    "ply_vertex_arrays",
 ]
 
 #: Suffixes :func:`read_points` and :func:`write_points` understand.
@@ -182,7 +184,7 @@ def _ply_error(path, error):
     return ValueError(f"{path}: not a valid PLY file ({error})")
 
 
-def _read_ply(path):
+def read_ply_elements(path):
     """Read a PLY file into ``(header, elements)``.
 
     ``header`` is the :class:`plyfile.PlyData` (its ``obj_info`` and
@@ -347,7 +349,24 @@ def _parse_ascii_body(header, body):
     return elements
 
 
-def _ply_vertices(path, elements, *, normals=False):
+def ply_vertex_arrays(path, elements, *, normals=False):
+    """The vertex positions (and normals) of PLY ``elements``, checked.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file, for the messages.
+    elements : dict
+        As :func:`read_ply_elements` returns them.
+    normals : bool, optional
+        Also return the ``nx, ny, nz`` properties (None where absent).
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3)
+    normals : ndarray, shape (n, 3), or None
+        Only with ``normals=True``.
+    """
     vertex = elements.get("vertex")
     if vertex is None:
         raise ValueError(f"{path}: the PLY file has no 'vertex' element")
@@ -555,8 +574,8 @@ def read_points(path, *, return_normals=False):
     """
     suffix = _suffix(path, POINT_SUFFIXES, "point")
     if suffix == ".ply":
-        _, elements = _read_ply(path)
-        points, normals = _ply_vertices(path, elements, normals=True)
+        _, elements = read_ply_elements(path)
+        points, normals = ply_vertex_arrays(path, elements, normals=True)
     elif suffix == ".obj":
         points, _ = _read_obj(path)
         normals = _obj_normals(path, len(points)) if return_normals else None
@@ -617,8 +636,8 @@ def read_mesh(path):
     """
     suffix = _suffix(path, MESH_SUFFIXES, "mesh")
     if suffix == ".ply":
-        _, elements = _read_ply(path)
-        vertices = _ply_vertices(path, elements)
+        _, elements = read_ply_elements(path)
+        vertices = ply_vertex_arrays(path, elements)
         faces = _ply_faces(path, elements, len(vertices))
     else:
         vertices, faces = _read_obj(path)

@@ -59,6 +59,9 @@ __all__ = [
     "edges",
     "boundary_edges",
     "boundary_loops",
+    "walk_loops",
+    "corner_fans",
+    "unique_pairs",
     "nonmanifold_edges",
     "nonmanifold_vertices",
     "is_edge_manifold",
@@ -72,6 +75,7 @@ __all__ = [
     "euler_characteristic",
     "genus",
     "summary",
+    "closest_points",
     # geometry
     "face_normals",
     "vertex_normals",
@@ -266,10 +270,10 @@ def boundary_loops(faces):
     >>> [loop.tolist() for loop in boundary_loops([[0, 1, 2], [0, 2, 3]])]
     [[0, 1, 2, 3]]
     """
-    return _walk_loops(boundary_edges(faces), directed=False)
+    return walk_loops(boundary_edges(faces), directed=False)
 
 
-def _walk_loops(boundary, *, directed):
+def walk_loops(boundary, *, directed):
     """Closed walks along boundary edges, each edge used once.
 
     ``boundary`` is (k, 2). Undirected: an edge may be walked either way.
@@ -350,7 +354,7 @@ def is_edge_manifold(faces):
     return bool(np.all(_edge_table(_faces_arg(faces))[3] <= 2))
 
 
-def _corner_labels(faces):
+def corner_fans(faces):
     """Label the corners (face, vertex) by the fan of faces around the vertex.
 
     Two corners of one vertex are joined when their faces share an edge at
@@ -369,7 +373,7 @@ def _corner_labels(faces):
     return csgraph.connected_components(graph, directed=False)[1]
 
 
-def _unique_pairs(first, second):
+def unique_pairs(first, second):
     """Unique rows of the integer pairs ``(first, second)``, sorted, and the inverse."""
     width = int(second.max()) + 1 if len(second) else 1
     keys, inverse = np.unique(first * width + second, return_inverse=True)
@@ -402,7 +406,7 @@ def nonmanifold_vertices(faces):
     faces = _faces_arg(faces)
     if len(faces) == 0:
         return np.zeros(0, dtype=np.int64)
-    fans, _ = _unique_pairs(faces.ravel(), _corner_labels(faces))
+    fans, _ = unique_pairs(faces.ravel(), corner_fans(faces))
     vertex, count = np.unique(fans[:, 0], return_counts=True)
     return vertex[count > 1]
 
@@ -762,7 +766,7 @@ def genus(faces, *, per_component=False):
     k = int(labels.max()) + 1 if len(labels) else 0
     # V_i: distinct vertices per component; E_i = 3 F_i / 2 on a closed mesh.
     corner_label = np.repeat(labels, 3)
-    used, _ = _unique_pairs(corner_label, faces.ravel())
+    used, _ = unique_pairs(corner_label, faces.ravel())
     v = np.bincount(used[:, 0], minlength=k)
     f = np.bincount(labels, minlength=k)
     chi = v - 3 * f // 2 + f
@@ -1078,8 +1082,8 @@ def split_nonmanifold_vertices(vertices, faces=None):
     vertices, faces = _mesh_args(vertices, faces)
     if len(faces) == 0:
         return Mesh(vertices[:0], faces.copy())
-    labels = _corner_labels(faces)
-    fans, inverse = _unique_pairs(faces.ravel(), labels)  # one new vertex per fan
+    labels = corner_fans(faces)
+    fans, inverse = unique_pairs(faces.ravel(), labels)  # one new vertex per fan
     return Mesh(vertices[fans[:, 0]], inverse.reshape(faces.shape).astype(np.int64))
 
 
@@ -1166,11 +1170,11 @@ def closest_point_on_triangle(points, a, b, c, *, return_region=False):
         if len(x) not in (1, k):
             raise ValueError(f"{name} must have one row or one per point ({k}), got {len(x)}")
         corners.append(np.broadcast_to(x, (k, d)))
-    closest, region = _closest_points(p, *corners)
+    closest, region = closest_points(p, *corners)
     return (closest, region) if return_region else closest
 
 
-def _closest_points(p, a, b, c):
+def closest_points(p, a, b, c):
     """The core of :func:`closest_point_on_triangle`, on (k, d) arrays."""
     k = len(p)
     ab, ac = b - a, c - a
@@ -1299,7 +1303,7 @@ def point_mesh_distance(points, vertices, faces=None, *, return_closest=False,
 
     # 1. An upper bound from the triangle of the nearest centroid.
     _, nearest = tree.query(points)
-    closest = _closest_points(points, *corners[nearest].transpose(1, 0, 2))[0]
+    closest = closest_points(points, *corners[nearest].transpose(1, 0, 2))[0]
     distance = np.linalg.norm(points - closest, axis=1)
     face_index = nearest.astype(np.int64)
 
@@ -1322,7 +1326,7 @@ def point_mesh_distance(points, vertices, faces=None, *, return_closest=False,
                                 dtype=np.int64, count=int(lengths.sum()))
         # 3. Exact distances to every candidate; keep each point's nearest.
         p = points[chunk][pair_point]
-        q = _closest_points(p, *corners[pair_face].transpose(1, 0, 2))[0]
+        q = closest_points(p, *corners[pair_face].transpose(1, 0, 2))[0]
         gap = np.linalg.norm(p - q, axis=1)
         best = _group_argmin(gap, pair_point, len(chunk))
         winner = chunk[pair_point[best]]

@@ -25,24 +25,13 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components, minimum_spanning_tree
 from scipy.spatial import cKDTree
 
-from .._validation import as_points
+from .._validation import as_neighbour_count, as_points
 
 __all__ = ["estimate_normals", "orient_normals", "estimate_oriented_normals", "unit_normals",
-           "angle_errors"]
+           "angle_errors", "pca_normals"]
 
 # Points per batch of covariance matrices (bounds the (batch, k, 3) temporary).
 _BATCH = 65536
-
-
-def _check_k(k, n, name="k"):
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {type(k).__name__}")
-    k = int(k)
-    if k < 3:
-        raise ValueError(f"{name} must be at least 3 (a plane needs three points), got {k}")
-    if k > n:
-        raise ValueError(f"{name} = {k} neighbours requested but there are only {n} points")
-    return k
 
 
 def _rescaled(points, *others):
@@ -105,7 +94,7 @@ def _smallest_eigenpairs(C):
     return values, vectors
 
 
-def _pca_normals(points, neighbours):
+def pca_normals(points, neighbours):
     """Smallest-eigenvalue eigenvectors and surface variation, batched.
 
     ``neighbours`` (m, k) indexes ``points``; one normal per row.
@@ -173,14 +162,14 @@ def estimate_normals(points, k=12, *, return_curvature=False, tree=None):
     True
     """
     points = as_points(points, dim=3, min_points=3)
-    k = _check_k(k, len(points))
+    k = as_neighbour_count(k, len(points))
     scaled = _rescaled(points)
     if scaled is not points:    # huge or tiny coordinates: a tree over the scaled copy
         points, tree = scaled, None
     if tree is None:
         tree = cKDTree(points)
     _, neighbours = tree.query(points, k=k)
-    normals, variation = _pca_normals(points, neighbours.reshape(len(points), k))
+    normals, variation = pca_normals(points, neighbours.reshape(len(points), k))
     if return_curvature:
         return normals, variation
     return normals
@@ -252,7 +241,7 @@ def estimate_oriented_normals(points, k=12):
         than ``k`` of them (then pass normals instead).
     """
     points = as_points(points, dim=3, min_points=1)
-    k = _check_k(k, np.inf)          # an integer, at least 3; the count is checked here
+    k = as_neighbour_count(k, np.inf)          # an integer, at least 3; the count is checked here
     if len(points) < k:
         raise ValueError(f"too few points ({len(points)}) to estimate normals from k = {k} "
                          "neighbours: pass normals, or more points")
@@ -359,7 +348,7 @@ def orient_normals(points, normals, *, k=12, toward=None, viewpoint=None, return
     if n == 1:
         oriented = normals * (1.0 if normals[0, 2] >= 0 else -1.0)
         return (oriented, np.array([-1])) if return_tree else oriented
-    k = _check_k(k, n)
+    k = as_neighbour_count(k, n)
     oriented, parent = _propagate(_rescaled(points), normals, k)
     if return_tree:
         return oriented, parent

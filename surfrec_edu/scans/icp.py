@@ -38,8 +38,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .._validation import as_faces, as_points
-from ..foundations.normals import _check_k, _pca_normals, unit_normals
+from .._validation import as_faces, as_neighbour_count, as_points
+from ..foundations.normals import pca_normals, unit_normals
 
 __all__ = [
     "ICPResult",
@@ -541,7 +541,7 @@ def icp(source, target, init=None, *, method="point_to_point", max_iterations=50
                 have_normal = np.isfinite(normals[:, 0])
                 if have_normal.all():
                     have_normal = None
-            normal_k = _check_k(normal_k, len(tgt), "normal_k")
+            normal_k = as_neighbour_count(normal_k, len(tgt), name="normal_k")
         else:
             normals = unit_normals(target_normals, len(tgt), name="target_normals")
     size = float(np.linalg.norm(tgt.max(axis=0) - tgt.min(axis=0))) or 1.0
@@ -609,7 +609,7 @@ def icp(source, target, init=None, *, method="point_to_point", max_iterations=50
                 new = np.unique(j[~have_normal[j]])
                 if len(new):
                     _, neighbours = tree.query(tgt[new], k=normal_k, workers=workers)
-                    normals[new] = _pca_normals(tgt, neighbours)[0]
+                    normals[new] = pca_normals(tgt, neighbours)[0]
                     have_normal[new] = True
             n = np.take(normals, j, axis=0)
             step = _point_to_plane_step(p, q, n, centre)
@@ -667,7 +667,7 @@ def _scan_normals(local, options):
     if options.get("method", "point_to_point") != "point_to_plane" or "target_normals" in options:
         return None
     k = options.get("normal_k", 12)
-    return [_pca_normals(points, cKDTree(points).query(points, k=_check_k(k, len(points), "normal_k"))[1])[0]
+    return [pca_normals(points, cKDTree(points).query(points, k=as_neighbour_count(k, len(points), name="normal_k"))[1])[0]
             for points in local]
 
 

@@ -389,13 +389,13 @@ def read_stanford_range_grid(path, *, pose=None):
     >>> scan.shape, int(scan.valid.sum())  # doctest: +SKIP
     ((400, 512), 40256)
     """
-    from ..foundations.io import _ply_vertices, _read_ply
+    from ..foundations.io import ply_vertex_arrays, read_ply_elements
 
     path = Path(path)
-    header, elements = _read_ply(path)
+    header, elements = read_ply_elements(path)
     cols = _obj_info_int(header, "num_cols", path)
     rows = _obj_info_int(header, "num_rows", path)
-    vertices = _ply_vertices(path, elements)
+    vertices = ply_vertex_arrays(path, elements)
     grid = elements.get("range_grid")
     if grid is None:
         raise ValueError(f"{path}: the PLY file has no 'range_grid' element; is it a Stanford range scan?")

@@ -44,7 +44,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .._validation import as_faces, as_points
-from ..foundations.mesh import Mesh, _closest_points, _walk_loops, connected_components, vertex_normals
+from ..foundations.mesh import Mesh, closest_points, walk_loops, connected_components, vertex_normals
 
 __all__ = [
     "nearest_faces",
@@ -215,7 +215,7 @@ def directed_boundary_loops(faces):
     width = int(faces.max()) + 1
     # A boundary half-edge: its undirected edge is used once.
     _, inverse = _group(half.min(axis=1) * width + half.max(axis=1))
-    return _walk_loops(half[np.bincount(inverse)[inverse] == 1], directed=True)
+    return walk_loops(half[np.bincount(inverse)[inverse] == 1], directed=True)
 
 
 def nearest_faces(points, vertices, faces, *, k=2, max_distance=np.inf):
@@ -288,7 +288,7 @@ def nearest_faces(points, vertices, faces, *, k=2, max_distance=np.inf):
     if len(pair_face) == 0:
         return distance, closest, face
     corners = vertices[faces[pair_face]].transpose(1, 0, 2)
-    q = _closest_points(points[pair_point], *corners)[0]
+    q = closest_points(points[pair_point], *corners)[0]
     gap = np.linalg.norm(points[pair_point] - q, axis=1)
     best = np.full(len(points), np.inf)
     np.minimum.at(best, pair_point, gap)

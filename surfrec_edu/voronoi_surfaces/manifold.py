@@ -744,8 +744,8 @@ def remove_pinched_fans(faces, *, max_rounds=10):
     for _ in range(max_rounds):
         if len(faces) == 0:
             break
-        labels = _mesh._corner_labels(faces)
-        fans, corner_fan = _mesh._unique_pairs(faces.ravel(), labels)   # (vertex, fan)
+        labels = _mesh.corner_fans(faces)
+        fans, corner_fan = _mesh.unique_pairs(faces.ravel(), labels)   # (vertex, fan)
         vertex, count = np.unique(fans[:, 0], return_counts=True)
         pinched = np.isin(fans[:, 0], vertex[count > 1])
         if not pinched.any():

@@ -207,7 +207,7 @@ def test_stanford_obj_and_ply_agree():
 def test_ascii_ply_fast_path_matches_plyfile():
     """The NumPy parse of an ASCII body gives plyfile's values, dtypes and lists."""
     path = data_file("stanford_bunny/data/bun045.ply")
-    _, elements = io._read_ply(path)
+    _, elements = io.read_ply_elements(path)
     reference = plyfile.PlyData.read(str(path))
     for c in "xyz":
         assert elements["vertex"][c].dtype == reference["vertex"][c].dtype
