@@ -87,6 +87,12 @@ __all__ = [
     "Stretched",
     "stretched",
     "farthest_point_subset",
+    # random shapes (random_shapes.py)
+    "Warped",
+    "warped",
+    "Blob",
+    "blob",
+    "random_rigid_motion",
     # perturbations
     "add_noise",
     "add_outliers",
@@ -1891,3 +1897,7 @@ def load_powercrust_sample(name):
     if name not in POWERCRUST_SAMPLES:
         raise ValueError(f"unknown sample {name!r}; choose one of {', '.join(POWERCRUST_SAMPLES)}")
     return _cached_points(_file_key(fetch(POWERCRUST_SAMPLES[name]))).copy()
+
+
+# Random test shapes live in their own module; they subclass Surface above.
+from .random_shapes import Blob, Warped, blob, random_rigid_motion, warped  # noqa: E402
