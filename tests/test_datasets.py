@@ -1,6 +1,7 @@
 """Tests of surfrec_edu.datasets: analytic shapes, perturbations, real data and its download."""
 
 import functools
+import importlib
 import http.server
 import io as stdio
 import shutil
@@ -16,6 +17,7 @@ from scipy.spatial import cKDTree
 from scipy.special import ellipe
 
 from surfrec_edu import datasets as ds
+from surfrec_edu.datasets import fetching, stanford
 
 from datafiles import DATA, data_file
 
@@ -332,7 +334,7 @@ def test_add_noise():
     along = ds.add_noise(points, 0.01, seed=1, normals=3 * normals)
     np.testing.assert_allclose(np.cross(along - points, normals), 0, atol=1e-15)
     assert abs(np.std(np.linalg.norm(along, axis=1) - 1) - 0.01) < 0.001
-    with pytest.raises(ValueError, match="non-negative"):
+    with pytest.raises(ValueError, match=r"sigma must lie in \[0, inf\]"):
         ds.add_noise(points, -1.0)
     with pytest.raises(ValueError, match="one row per point"):
         ds.add_noise(points, 0.1, normals=normals[:5])
@@ -484,9 +486,9 @@ def test_unaligned_scans_carry_the_conf_poses(scans):
 
 
 def test_scans_are_parsed_once(scans):
-    before = ds._cached_scan.cache_info()
+    before = stanford._cached_scan.cache_info()
     again = ds.load_bunny_scans()
-    after = ds._cached_scan.cache_info()
+    after = stanford._cached_scan.cache_info()
     assert after.misses == before.misses and after.hits == before.hits + 10
     again[0].points[:] = 0
     assert np.isfinite(ds.load_bunny_scans()[0].points).any()
@@ -517,8 +519,8 @@ def test_unknown_names():
 
 
 def test_packaged_checksums_cover_every_remote_file():
-    sums = ds._checksums()
-    assert set(ds._REMOTE) <= set(sums)
+    sums = fetching._checksums()
+    assert set(ds.REMOTE_FILES) <= set(sums)
     shared = DATA / "SHA256SUMS.txt"
     if shared.is_file():
         assert (Path(ds.__file__).parents[1] / "data" / "SHA256SUMS.txt").read_text() == shared.read_text()
@@ -704,3 +706,42 @@ def test_stretched_surface():
         ds.Stretched(base, np.zeros((3, 3)))
     with pytest.raises(ValueError, match="positive"):
         ds.stretched(base, (1.0, -1.0, 1.0))
+
+
+# ---------------------------------------------------------------------------
+# the package's map
+
+
+SUBMODULES = ["curves", "surfaces", "random_shapes", "perturbations", "catalogue", "fetching", "stanford"]
+
+
+def test_every_public_name_resolves_and_every_submodule_is_reexported():
+    assert len(ds.__all__) == len(set(ds.__all__))
+    for name in ds.__all__:
+        assert getattr(ds, name) is not None, name
+    for module_name in SUBMODULES:
+        module = importlib.import_module(f"surfrec_edu.datasets.{module_name}")
+        for name in module.__all__:
+            assert name in ds.__all__, f"datasets.{module_name}.{name} is missing from datasets.__all__"
+            assert getattr(ds, name) is getattr(module, name), name
+    defined = {name for module_name in SUBMODULES
+               for name in importlib.import_module(f"surfrec_edu.datasets.{module_name}").__all__}
+    assert set(ds.__all__) == defined  # nothing in __all__ that no submodule defines
+
+
+def test_ellipse_medial_axis_is_the_one_of_medial_axis():
+    from surfrec_edu.curves.medial_axis import ellipse_medial_axis
+
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        a, b = rng.uniform(0.2, 3.0, size=2)
+        center = rng.normal(size=2)
+        segment = ds.ellipse(a, b, center=center).medial_axis()
+        assert segment.shape == (2, 2)
+        np.testing.assert_array_equal(segment, ellipse_medial_axis(a, b, center=center)[0])
+        # the ends are the centres of curvature at the ends of the major axis
+        t = 0.0 if a >= b else np.pi / 2
+        curve = ds.ellipse(a, b, center=center)
+        tip = curve.point(np.array([t, t + np.pi]))
+        centres = tip - curve.normal(np.array([t, t + np.pi])) / curve.curvature(np.array([t, t + np.pi]))[:, None]
+        np.testing.assert_allclose(np.sort(segment, axis=0), np.sort(centres, axis=0), atol=1e-12)

@@ -17,7 +17,7 @@ and after hides the axes.
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from . import Surface
+from .surfaces import Surface
 from .._validation import as_integer, as_number, as_positive
 
 __all__ = ["Warped", "warped", "Blob", "blob", "random_rigid_motion"]
