@@ -13,12 +13,9 @@ Prints one JSON object and, with ``--save``, writes it to
 Run: ``.venv/bin/python benchmarks/bench_comparison.py [--size full|small|tiny] [--save]``
 """
 
-import argparse
-import json
-import time
 from pathlib import Path
 
-import numpy as np
+from harness import parser, report, timed
 
 from surfrec_edu import comparison, datasets
 from surfrec_edu.voronoi_surfaces import crust3d
@@ -35,10 +32,9 @@ def crust_table(max_points=None):
             points, source = datasets.load_bunny().points, "the Stanford bunny"
         else:
             points, source = datasets.ellipsoid().sample(n, seed=0).points, f"ellipsoid, {n} points"
-        start = time.perf_counter()
-        crust3d.crust(points)
+        seconds, _ = timed(crust3d.crust, points)
         rows.append({"model": model, "points": n, "seconds_1998": seconds_1998,
-                     "seconds": time.perf_counter() - start, "input": source})
+                     "seconds": seconds, "input": source})
     return rows
 
 
@@ -48,33 +44,22 @@ def _max_offset(case):
     return float(offsets.max()) / comparison._diagonal(case.truth)
 
 
-def _clean(value):
-    if isinstance(value, (np.floating, np.integer, np.bool_)):
-        return value.item()
-    return value
-
-
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--size", default="full", choices=sorted(comparison.SIZES))
-    parser.add_argument("--methods", nargs="*", default=None, help="default: every available method")
-    parser.add_argument("--save", action="store_true", help=f"write {SAVED.relative_to(SAVED.parents[2])}")
-    args = parser.parse_args()
+    arguments = parser(__doc__, save=SAVED.relative_to(SAVED.parents[2]))
+    arguments.add_argument("--size", default="full", choices=sorted(comparison.SIZES))
+    arguments.add_argument("--methods", nargs="*", default=None, help="default: every available method")
+    args = arguments.parse_args()
 
     cases = comparison.standard_cases(size=args.size)
     rows = comparison.compare(cases, args.methods)
-    report = {
+    result = {
         "size": args.size,
         "cases": {c.name: {"points": len(c.points), "description": c.description, "genus": c.genus,
                            "max_sample_offset": _max_offset(c)} for c in cases},
-        "rows": [{k: _clean(v) for k, v in row.items()} for row in rows],
+        "rows": [dict(row) for row in rows],
         "crust_1998": crust_table(max_points=None if args.size == "full" else 1000),
     }
-    text = json.dumps(report, indent=2)
-    if args.save:
-        SAVED.parent.mkdir(exist_ok=True)
-        SAVED.write_text(text + "\n")
-    print(text)
+    report(result, save=args.save and SAVED)
 
 
 if __name__ == "__main__":

@@ -24,10 +24,10 @@ import json
 import resource
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
+from harness import parser, report, timed
 
 SAVED = Path(__file__).resolve().parent / "results" / "scaling.json"
 SIZES = [1_000, 3_000, 10_000, 30_000, 100_000, 200_000]
@@ -56,26 +56,20 @@ def _measure(kind, size):
             "cocone": lambda: importlib.import_module("surfrec_edu.cocone").cocone(points),
             "power_crust": lambda: importlib.import_module("surfrec_edu.powercrust").power_crust(points),
         }[kind]
-        start = time.perf_counter()
-        call()
-        seconds = time.perf_counter() - start
+        seconds, _ = timed(call)
     elif kind == "marching_cubes":
         from surfrec_edu.scans import marching_cubes
 
         axis = np.linspace(-1.2, 1.2, size, dtype=np.float32)
         x, y, z = np.meshgrid(axis, axis, axis, indexing="ij", sparse=True)
         volume = np.sqrt(x * x + y * y + z * z) - 1.0
-        start = time.perf_counter()
-        marching_cubes.isosurface(volume, 0.0)
-        seconds = time.perf_counter() - start
+        seconds, _ = timed(marching_cubes.isosurface, volume, 0.0)
     elif kind == "vrip":
         from surfrec_edu import datasets
         from surfrec_edu.scans import vrip
 
         scans = datasets.load_bunny_scans(aligned=True)
-        start = time.perf_counter()
-        vrip.merge(scans, resolution=size)
-        seconds = time.perf_counter() - start
+        seconds, _ = timed(vrip.merge, scans, resolution=size)
     else:
         raise ValueError(f"unknown measurement {kind!r}")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -147,12 +141,10 @@ def plot(result, out_dir):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="the smallest size of each only")
-    parser.add_argument("--max-n", type=int, default=max(SIZES))
-    parser.add_argument("--save", action="store_true", help="also write benchmarks/results/scaling.json")
-    parser.add_argument("--single", nargs=2, metavar=("KIND", "SIZE"), help=argparse.SUPPRESS)
-    args = parser.parse_args()
+    arguments = parser(__doc__, quick=True, save=SAVED.relative_to(SAVED.parents[2]))
+    arguments.add_argument("--max-n", type=int, default=max(SIZES))
+    arguments.add_argument("--single", nargs=2, metavar=("KIND", "SIZE"), help=argparse.SUPPRESS)
+    args = arguments.parse_args()
     if args.single:
         _measure(args.single[0], int(args.single[1]))
         return
@@ -183,11 +175,7 @@ def main():
         runs = [_child(name, g) for g in values]
         result["grids"][name] = {"sizes": values, "runs": runs,
                                  "exponent": fitted_exponent(values, [r.get("seconds") for r in runs], 64)}
-    text = json.dumps(result, indent=2)
-    if args.save:
-        SAVED.parent.mkdir(exist_ok=True)
-        SAVED.write_text(text + "\n")
-    print(text)
+    report(result, save=args.save and SAVED)
 
 
 if __name__ == "__main__":

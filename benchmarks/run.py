@@ -5,9 +5,9 @@ or peer *in the same run* and prints one JSON object. This runner starts each
 in its own process (so that its peak memory, the child's maximum resident
 set size, is its own), keeps the JSON, and writes
 
-* ``<out>/results.json``: the machine (CPU, cores, memory), the Python and
-  package versions, the git commit, and per benchmark its JSON, wall time,
-  peak memory and exit status;
+* ``<out>/results.json``: the machine (CPU, cores, memory, load:
+  ``harness.machine()``), the Python and package versions, the git commit,
+  and per benchmark its JSON, wall time, peak memory and exit status;
 * ``<out>/ratios.png``: every benchmark's headline ratio against its target;
 * ``<out>/scaling.png`` and ``<out>/memory.png``: time and memory against
   the input size (from ``bench_scaling.py``).
@@ -17,19 +17,21 @@ test that every benchmark still runs (part of ``make test``; its timings mean
 nothing). ``--only NAME`` runs the named scripts only. The scaling study is
 ``bench_scaling.py`` (not run in quick mode beyond its smallest sizes).
 
+The scripts share ``benchmarks/harness.py`` (``timed``, the common
+arguments, the JSON report with the machine recorded).
+
 Run: ``.venv/bin/python benchmarks/run.py [--quick] [--out _build/bench] [--only bench_poles]``
 """
 
-import argparse
 import datetime
 import json
-import os
-import platform
 import subprocess
 import sys
 import time
 from importlib import metadata
 from pathlib import Path
+
+from harness import machine, parser
 
 HERE = Path(__file__).resolve().parent
 PACKAGES = ["numpy", "scipy", "matplotlib", "scikit-image", "pyvista", "vtk", "open3d", "surfrec_edu"]
@@ -72,25 +74,6 @@ HEADLINES = {
 }
 
 
-def machine():
-    """What the numbers were measured on."""
-    info = {"platform": platform.platform(), "python": platform.python_version(),
-            "cores": os.cpu_count(), "cpu": platform.processor() or None}
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                info["cpu"] = line.split(":", 1)[1].strip()
-                break
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemTotal"):
-                info["memory_gib"] = round(int(line.split()[1]) / 2**20, 1)
-                break
-        info["load_average"] = list(os.getloadavg())
-    except OSError:
-        pass
-    return info
-
-
 def versions():
     found = {}
     for name in PACKAGES:
@@ -124,11 +107,14 @@ def _last_json(text):
     return json.loads(found) if found else None
 
 
-# Runs a script as __main__ and reports its own peak resident set size last.
+# Runs a script as __main__ (its folder first on sys.path, as when run
+# directly, so that it finds harness.py) and reports its own peak resident
+# set size last.
 _WRAPPER = """
-import resource, runpy, sys
+import os, resource, runpy, sys
 script = sys.argv[1]
 sys.argv = sys.argv[1:]
+sys.path.insert(0, os.path.dirname(os.path.abspath(script)))
 try:
     runpy.run_path(script, run_name="__main__")
 finally:
@@ -194,12 +180,11 @@ def plot_ratios(results, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="small inputs, one repetition (smoke test)")
-    parser.add_argument("--out", default="_build/bench", help="folder for results.json and plots")
-    parser.add_argument("--only", nargs="*", default=None, help="script names to run (bench_poles ...)")
-    parser.add_argument("--timeout", type=float, default=1800, help="seconds per script")
-    args = parser.parse_args(argv)
+    arguments = parser(__doc__, quick=True)
+    arguments.add_argument("--out", default="_build/bench", help="folder for results.json and plots")
+    arguments.add_argument("--only", nargs="*", default=None, help="script names to run (bench_poles ...)")
+    arguments.add_argument("--timeout", type=float, default=1800, help="seconds per script")
+    args = arguments.parse_args(argv)
 
     scripts = sorted(HERE.glob("bench_*.py"))
     if args.only:
@@ -227,7 +212,6 @@ def main(argv=None):
     (out / "results.json").write_text(json.dumps(report, indent=2) + "\n")
     scaling = (report["benchmarks"].get("bench_scaling") or {}).get("result")
     if scaling:
-        sys.path.insert(0, str(HERE))
         import bench_scaling
 
         bench_scaling.plot(scaling, out)
