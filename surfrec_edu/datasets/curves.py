@@ -18,6 +18,9 @@ from typing import NamedTuple
 import numpy as np
 
 from .._validation import as_integer, as_number, as_positive
+# The module, not its function: curves.medial_axis uses these shapes too, and
+# binding modules only lets either side be imported first.
+from ..curves import medial_axis
 from ._common import as_center, as_coordinates, as_rng, unit
 
 __all__ = [
@@ -267,10 +270,7 @@ class Ellipse(Curve):
             The two end points, from
             :func:`surfrec_edu.curves.medial_axis.ellipse_medial_axis`.
         """
-        # cycle: medial_axis.distance_to_medial_axis dispatches on these shapes
-        from ..curves.medial_axis import ellipse_medial_axis
-
-        return ellipse_medial_axis(self.a, self.b, center=self.center)[0]
+        return medial_axis.ellipse_medial_axis(self.a, self.b, center=self.center)[0]
 
     def local_feature_size(self, t):
         """Exact local feature size at ``gamma(t)``: the distance to the medial axis; shape ``t.shape``."""

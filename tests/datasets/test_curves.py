@@ -1,5 +1,8 @@
 """Tests of surfrec_edu.datasets.curves: exact frames, curvature, arc length, sampling, medial axes."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from scipy.special import ellipe
@@ -144,3 +147,14 @@ def test_ellipse_medial_axis_is_the_one_of_medial_axis():
         tip = curve.point(np.array([t, t + np.pi]))
         centres = tip - curve.normal(np.array([t, t + np.pi])) / curve.curvature(np.array([t, t + np.pi]))[:, None]
         np.testing.assert_allclose(np.sort(segment, axis=0), np.sort(centres, axis=0), atol=1e-12)
+
+
+@pytest.mark.parametrize("first", ["surfrec_edu.datasets", "surfrec_edu.curves.medial_axis"])
+def test_datasets_and_medial_axis_import_in_either_order(first):
+    # datasets.curves and curves.medial_axis use each other: each binds the
+    # other module (not its names) at import, so either may come first.
+    code = (f"import {first}\nfrom surfrec_edu import datasets\n"
+            "from surfrec_edu.curves import medial_axis\n"
+            "print(medial_axis.distance_to_medial_axis(datasets.ellipse(2.0, 1.0), [[0.0, 0.5]])[0])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert float(out.stdout) == 0.5
