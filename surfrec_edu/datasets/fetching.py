@@ -41,7 +41,9 @@ class ChecksumError(ValueError):
     """A data file's SHA-256 sum differs from the one the package ships."""
 
 
-#: Seconds to wait for a server before giving up.
+#: Seconds to wait for a server before giving up. To change it, set
+#: ``surfrec_edu.datasets.fetching.DOWNLOAD_TIMEOUT`` (the name re-exported by
+#: ``surfrec_edu.datasets`` is a copy of the number).
 DOWNLOAD_TIMEOUT = 60
 
 
