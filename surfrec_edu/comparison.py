@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import datasets
+from ._validation import as_integer
 from .methods import METHODS, reconstruct
 from .foundations import mesh
 
@@ -98,6 +99,7 @@ def standard_cases(*, size="small", seed=0):
     """
     if size not in SIZES:
         raise ValueError(f"size must be one of {sorted(SIZES)}, not {size!r}")
+    seed = as_integer(seed, "seed")
     counts = SIZES[size]
     torus = datasets.torus()
     truth = torus.sample(counts["truth"], seed=seed + 100, even=False).points
@@ -180,6 +182,8 @@ def evaluate(vertices, faces, case, *, samples=20_000, seed=0):
         ``samples_used`` (the fraction of the input points that are vertices
         of a face; None for methods whose vertices are new points), ``faces``.
     """
+    samples = as_integer(samples, "samples", minimum=1)
+    seed = as_integer(seed, "seed")
     vertices = np.asarray(vertices, dtype=float)
     faces = np.asarray(faces, dtype=np.int64)
     if len(faces) == 0:
@@ -226,7 +230,8 @@ def compare(cases, methods=None, *, options=None, samples=20_000):
     ----------
     cases : list of Case
     methods : list of str, optional
-        Keys of :data:`surfrec_edu.methods.METHODS`; default: every available one.
+        Keys of :data:`surfrec_edu.methods.METHODS`; by default every
+        method that is available.
     options : dict, optional
         ``{method: {keyword: value}}`` passed to the method.
     samples : int, optional
@@ -239,6 +244,7 @@ def compare(cases, methods=None, *, options=None, samples=20_000):
         ValueError the method raised, else None) and the keys of
         :func:`evaluate`.
     """
+    samples = as_integer(samples, "samples", minimum=1)
     if methods is None:
         methods = [name for name, m in METHODS.items() if m.available()]
     options = options or {}
@@ -246,16 +252,16 @@ def compare(cases, methods=None, *, options=None, samples=20_000):
     for case in cases:
         for name in methods:
             row = {"case": case.name, "method": name, "error": None}
+            keywords = options.get(name, {})
             start = time.perf_counter()
             try:
                 vertices, faces = reconstruct(
-                    case.points, name, normals=case.normals, **options.get(name, {}))
+                    case.points, name, normals=case.normals, **keywords)
             except ValueError as error:
-                row.update(seconds=time.perf_counter() - start,
-                           error=str(error))
-                rows.append(row)
-                continue
-            row["seconds"] = time.perf_counter() - start
-            row.update(evaluate(vertices, faces, case, samples=samples))
+                row["seconds"] = time.perf_counter() - start
+                row["error"] = str(error)
+            else:
+                row["seconds"] = time.perf_counter() - start
+                row.update(evaluate(vertices, faces, case, samples=samples))
             rows.append(row)
     return rows

@@ -10,6 +10,8 @@ import html
 import inspect
 import textwrap
 
+from .widgets import headless
+
 __all__ = ["show_source", "source_of", "Quiz", "quiz"]
 
 
@@ -152,8 +154,6 @@ class Quiz:
                                 choices, button, feedback])
 
     def _repr_mimebundle_(self, include=None, exclude=None):
-        from .widgets import headless
-
         bundle = {"text/plain": f"Quiz: {self.question}", "text/html": self.to_html()}
         if headless():                           # no front end: no widget (see widgets)
             return bundle
