@@ -32,7 +32,6 @@ def check_radius_ratio(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(2020)
     h = np.sqrt(3) / 2
     one = np.array([[0, 1, 2]])

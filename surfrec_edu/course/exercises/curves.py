@@ -30,7 +30,6 @@ def check_farthest_vertex_distance(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(303)
     point_sets = [
         ("12 random sites in the square", rng.random((12, 2)),
@@ -73,7 +72,6 @@ def check_ellipse_lfs(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(404)
     shapes = [
         ("a = 2, b = 1 at the four vertices", 2.0, 1.0, np.array([0, np.pi / 2, np.pi, 3 * np.pi / 2]),
@@ -127,7 +125,6 @@ def check_crust(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(505)
     ellipse = datasets.ellipse(2.0, 1.0)
     wavy = datasets.fourier_curve(55, amplitude=0.4)
@@ -167,7 +164,6 @@ def check_gabriel_graph(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(606)
     t = np.sort(rng.uniform(0, 2 * np.pi, 60))
     clusters = np.vstack([rng.normal(c, 0.05, size=(20, 2)) for c in ([0, 0], [1, 0.2], [0.4, 1])])

@@ -35,7 +35,6 @@ def check_count_boundary_loops(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(101)
     sphere = mesh.sphere_mesh(2)
     centroids = sphere.vertices[sphere.faces].mean(axis=1)
@@ -106,7 +105,6 @@ def check_circumcenter(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(2024)
     triangles = [
         ("a right triangle", [[1.0, 1.0], [5.0, 1.0], [1.0, 4.0]],

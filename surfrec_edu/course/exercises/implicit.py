@@ -33,7 +33,6 @@ def check_tangent_plane_distance(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(1515)
 
     def unit(v):
@@ -196,7 +195,6 @@ def check_imls(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(1818)
     t = np.linspace(0, 2 * np.pi, 60, endpoint=False)
     circle = np.c_[np.cos(t), np.sin(t)]
@@ -261,7 +259,6 @@ def check_ball_center(func, *, out=print):
     bool
         True when every case passes.
     """
-
     def answer(a, b, c, rho, up):
         center = ball_centers(a, b, c, rho, up)[0]
         return None if np.isnan(center[0]) else center

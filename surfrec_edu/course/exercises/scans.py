@@ -44,7 +44,6 @@ def check_grid_triangulation(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(1010)
 
     def grid(rows, cols, bumps):
@@ -100,7 +99,6 @@ def check_best_rigid_transform(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(1101)
     motion = np.eye(4)
     motion[:3, :3] = Rotation.from_rotvec([0.3, -0.5, 0.8]).as_matrix()
@@ -160,7 +158,6 @@ def check_merge_walk(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(1212)
 
     def band(p, q, wobble=0.0):
@@ -277,7 +274,6 @@ def check_cube_index(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(1414)
     single = np.zeros((2, 2, 2))
     single[1, 0, 1] = 1.0                       # corner 1 + 4 = 5: bit 5, index 32

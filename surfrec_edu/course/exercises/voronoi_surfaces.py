@@ -43,7 +43,6 @@ def check_triangle_pole_angles(func, *, out=print):
     bool
         True when every case passes.
     """
-
     flat = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     up = np.tile([0.0, 0.0, 1.0], (3, 1))
     tilt = np.array([[0.0, np.sin(0.3), np.cos(0.3)], [np.sin(0.5), 0.0, np.cos(0.5)],
@@ -115,7 +114,6 @@ def check_cocone_flatness(func, *, out=print):
     bool
         True when every case passes.
     """
-
     tri = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, np.sqrt(3) / 2, 0], [5, 5, 5]])
     one = np.array([[0, 1, 2]])
     two_pts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [-3, 0, 0], [0, -3, 0.5]])
@@ -174,7 +172,6 @@ def check_power_vertex(func, *, out=print):
     bool
         True when every case passes.
     """
-
     rng = np.random.default_rng(909)
     triangle = np.array([[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]])
     centres = rng.uniform(-1, 1, size=(40, 3))

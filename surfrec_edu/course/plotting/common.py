@@ -14,6 +14,8 @@ References
    figures and presentations that are friendly to colorblind people", 2008.
 """
 
+from typing import NamedTuple
+
 import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
@@ -25,7 +27,7 @@ from ...foundations.voronoi import clipped_voronoi_cells
 __all__ = ["PALETTE", "COLORS", "setup_notebook", "new_axes", "plot_points",
            "plot_edges", "plot_triangles", "plot_circles", "plot_voronoi_cells",
            "to_polydata", "new_plotter", "plot_mesh", "plot_point_cloud",
-           "plot_polylines", "interactive_view"]
+           "plot_polylines", "interactive_view", "GridSlice", "grid_slice"]
 
 
 #: The Okabe–Ito palette, by name.
@@ -66,7 +68,6 @@ def setup_notebook():
     backend (a PNG in the page; the interactive ``html`` backend needs a live
     kernel and a CDN), a white background, anti-aliasing.
     """
-
     cycle = [PALETTE[k] for k in ("blue", "vermillion", "green", "orange", "purple", "sky", "black")]
     mpl.rcParams.update(
         {
@@ -104,7 +105,6 @@ def setup_notebook():
 
 def new_axes(ax=None, *, equal=True, figsize=(5, 5)):
     """Return ``ax``, or the axes of a new figure when ``ax`` is None."""
-
     if ax is None:
         _, ax = plt.subplots(figsize=figsize)
     if equal:
@@ -146,7 +146,6 @@ def plot_edges(points, edges, ax=None, *, color=None, linewidth=1.2, label=None,
     -------
     ax : matplotlib.axes.Axes
     """
-
     points = as_points(points, dim=2, min_points=0)
     edges = as_edges(edges, n_vertices=len(points))
     ax = new_axes(ax)
@@ -170,7 +169,6 @@ def plot_triangles(points, triangles, ax=None, *, color=None, facecolor="none", 
     -------
     ax : matplotlib.axes.Axes
     """
-
     points = as_points(points, dim=2, min_points=0)
     triangles = as_faces(triangles, n_vertices=len(points), name="triangles")
     ax = new_axes(ax)
@@ -195,7 +193,6 @@ def plot_circles(centers, radii, ax=None, *, color=None, linewidth=0.8, alpha=0.
     -------
     ax : matplotlib.axes.Axes
     """
-
     centers = as_points(centers, dim=2, min_points=0, name="centers")
     radii = np.broadcast_to(np.asarray(radii, dtype=float), (len(centers),))
     ax = new_axes(ax)
@@ -233,7 +230,6 @@ def plot_voronoi_cells(points, ax=None, *, box=None, color=None, linewidth=1.0, 
     -------
     ax : matplotlib.axes.Axes
     """
-
     points = as_points(points, dim=2)
     cells = clipped_voronoi_cells(points, box=box)
     ax = new_axes(ax)
@@ -436,3 +432,66 @@ def interactive_view(plotter, *, title, height=520):
     return HTML(f'<div class="surfrec-3d-view"><iframe title="{html.escape(title.strip(), quote=True)}" '
                 f'style="width: 100%; height: {int(height)}px; border: 1px solid #ddd;" '
                 f'srcdoc="{html.escape(page, quote=True)}"></iframe></div>')
+
+
+# --------------------------------------------------------------------------
+# slices of functions on 3D grids
+
+
+class GridSlice(NamedTuple):
+    """One axis-aligned plane of a 3D grid, placed in space.
+
+    Attributes
+    ----------
+    index : int
+        The plane's index along the slicing axis.
+    axes : tuple of int
+        The two in-plane axes (for example ``(0, 1)`` for a slice ``z = c``).
+    u, v : ndarray, shape (nu,) and (nv,)
+        The grid coordinates along them.
+    extent : tuple of float
+        ``(u[0], u[-1], v[0], v[-1])``, for ``imshow``.
+    """
+
+    index: int
+    axes: tuple
+    u: np.ndarray
+    v: np.ndarray
+    extent: tuple
+
+    def take(self, values):
+        """The plane of ``values`` (nx, ny, nz), transposed for ``imshow``: (nv, nu)."""
+        normal = 3 - sum(self.axes)
+        return np.take(values, self.index, axis=normal).T
+
+    def label(self, ax):
+        """Name the axes of ``ax`` after the in-plane axes; keep aspect 1."""
+        ax.set_xlabel("xyz"[self.axes[0]])
+        ax.set_ylabel("xyz"[self.axes[1]])
+        ax.set_aspect("equal")
+
+
+def grid_slice(shape, origin, spacing, *, axis=2, value=0.0):
+    """The grid plane normal to ``axis`` nearest the coordinate ``value``.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        The grid's shape ``(nx, ny, nz)``.
+    origin : array_like, shape (3,)
+        The position of sample ``[0, 0, 0]``.
+    spacing : float
+        The grid step (the same along every axis).
+    axis : int, optional
+    value : float, optional
+        Clamped to the grid.
+
+    Returns
+    -------
+    GridSlice
+    """
+    origin = np.asarray(origin, dtype=float)
+    index = int(np.clip(round((value - origin[axis]) / spacing), 0, shape[axis] - 1))
+    axes = tuple(a for a in range(3) if a != axis)
+    u, v = (origin[a] + spacing * np.arange(shape[a]) for a in axes)
+    return GridSlice(index, axes, u, v, (u[0], u[-1], v[0], v[-1]))

@@ -63,7 +63,6 @@ def plot_colored_curve(points, values, ax=None, *, cmap="viridis", linewidth=3.0
     -------
     ax : matplotlib.axes.Axes
     """
-
     points = as_points(points, dim=2, min_points=2)
     values = np.asarray(values, dtype=float)
     if values.shape != (len(points),):
@@ -108,7 +107,6 @@ def plot_reconstruction(points, edges, ax=None, *, expected=None, color=None, li
     -------
     ax : matplotlib.axes.Axes
     """
-
     points = as_points(points, dim=2)
     edges = as_edges(edges, n_vertices=len(points))
     ax = new_axes(ax)
@@ -156,7 +154,6 @@ def reconstruction_legend(ax, *, voronoi=False, circles=False, truth=False, loc=
     -------
     matplotlib.legend.Legend
     """
-
     handles, labels = ax.get_legend_handles_labels()
     handles = list(handles)
     extra = [Line2D([], [], color=COLORS["sample"], marker="o", linestyle="none", markersize=4,
@@ -199,7 +196,6 @@ def plot_alpha_complex(points, complex, ax=None, *, disks=True, shape=None, size
     -------
     ax : matplotlib.axes.Axes
     """
-
     points = as_points(points, dim=2)
     ax = new_axes(ax)
     alpha = float(complex.alpha)

@@ -52,7 +52,6 @@ def plot_triangle_regions(a, b, c, ax=None, *, extent=None, resolution=500, labe
     -------
     ax : matplotlib.axes.Axes
     """
-
     corners = as_points(np.array([a, b, c], dtype=float), dim=2, name="triangle corners")
     if extent is None:
         lo, hi = corners.min(axis=0), corners.max(axis=0)
@@ -114,7 +113,6 @@ def plot_nearest_links(a, b, ax=None, *, color=None, linewidth=0.8, label=None, 
     -------
     ax : matplotlib.axes.Axes
     """
-
     a = as_points(a, dim=2, name="a")
     b = as_points(b, dim=2, name="b")
     _, nearest = cKDTree(b).query(a)
@@ -158,7 +156,6 @@ def plot_voronoi_delaunay(points, ax=None, *, cells=True, triangles=True, circle
     -------
     ax : matplotlib.axes.Axes
     """
-
     points = as_points(points, dim=2)
     ax = new_axes(ax)
     tri = voronoi.delaunay(points)
@@ -181,7 +178,6 @@ def plot_voronoi_delaunay(points, ax=None, *, cells=True, triangles=True, circle
     ax.set_xlabel("$x$")
     ax.set_ylabel("$y$")
     if legend:
-
         handles = [Line2D([], [], color=COLORS["sample"], marker="o", linestyle="none",
                           markersize=4, label="sites")]
         if cells:

@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..._validation import as_edges, as_points
-from .common import COLORS, new_axes, plot_circles, plot_edges, plot_points
+from .common import COLORS, grid_slice, new_axes, plot_circles, plot_edges, plot_points
 
 __all__ = ["plot_volume_slice", "plot_circle_roll"]
 
@@ -47,25 +47,15 @@ def plot_volume_slice(volume, origin, spacing, ax=None, *, axis=2, value=0.0, le
     -------
     ax : matplotlib.axes.Axes
     """
-
     ax = new_axes(ax)
-    origin = np.asarray(origin, dtype=float)
-    index = int(np.clip(round((value - origin[axis]) / spacing), 0, volume.shape[axis] - 1))
-    plane = np.take(volume, index, axis=axis)
-    keep = [a for a in range(3) if a != axis]
-    lo = origin[keep]
-    hi = lo + spacing * (np.array(plane.shape) - 1)
-    image = ax.imshow(plane.T, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]),
-                      cmap=cmap, vmin=vmin, vmax=vmax, interpolation="bilinear")
+    where = grid_slice(volume.shape, origin, spacing, axis=axis, value=value)
+    plane = where.take(volume)
+    image = ax.imshow(plane, origin="lower", extent=where.extent, cmap=cmap,
+                      vmin=vmin, vmax=vmax, interpolation="bilinear")
     if levels is not None:
-        u = lo[0] + spacing * np.arange(plane.shape[0])
-        v = lo[1] + spacing * np.arange(plane.shape[1])
-        ax.contour(u, v, plane.T, levels=list(levels), colors=contour_color or COLORS["sample"],
-                   linewidths=1.4)
-    names = "xyz"
-    ax.set_xlabel(names[keep[0]])
-    ax.set_ylabel(names[keep[1]])
-    ax.set_aspect("equal")
+        ax.contour(where.u, where.v, plane, levels=list(levels),
+                   colors=contour_color or COLORS["sample"], linewidths=1.4)
+    where.label(ax)
     if colorbar:
         plt.colorbar(image, ax=ax, shrink=0.8, label=label)
     return ax

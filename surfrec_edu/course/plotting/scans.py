@@ -13,7 +13,7 @@ from matplotlib.patches import Patch
 from ...scans.marching_cubes import (
     CORNERS, EDGE_MIDPOINTS, case_table, cube_symmetries, transform_cases,
 )
-from .common import COLORS, PALETTE, new_axes, new_plotter, plot_mesh
+from .common import COLORS, PALETTE, grid_slice, new_axes, new_plotter, plot_mesh
 
 __all__ = ["plot_range_image", "SCAN_COLORS", "plot_scans", "plot_color_key",
            "VOXEL_STATE_COLORS", "plot_voxel_states", "CUBE_VIEW",
@@ -57,7 +57,6 @@ def plot_range_image(image, values=None, ax=None, *, cmap="viridis", vmin=None, 
     ValueError
         If ``values`` does not have the grid's shape.
     """
-
     ax = new_axes(ax)
     if values is None:
         values = image.points[..., 2]
@@ -144,7 +143,6 @@ def plot_color_key(labels, colors=None, ax=None, *, title=None, width=9.0):
     -------
     ax : matplotlib.axes.Axes
     """
-
     colors = list(colors) if colors is not None else SCAN_COLORS
     if ax is None:
         _, ax = plt.subplots(figsize=(width, 0.55))
@@ -192,30 +190,20 @@ def plot_voxel_states(state, origin, spacing, ax=None, *, axis=2, value=0.0, fie
     -------
     ax : matplotlib.axes.Axes
     """
-
     ax = new_axes(ax)
-    origin = np.asarray(origin, dtype=float)
-    index = int(np.clip(round((value - origin[axis]) / spacing), 0, state.shape[axis] - 1))
-    plane = np.take(state, index, axis=axis)
-    keep = [a for a in range(3) if a != axis]
-    lo = origin[keep]
-    hi = lo + spacing * (np.array(plane.shape) - 1)
-    ax.imshow(plane.T, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]),
+    where = grid_slice(state.shape, origin, spacing, axis=axis, value=value)
+    ax.imshow(where.take(state), origin="lower", extent=where.extent,
               cmap=ListedColormap(VOXEL_STATE_COLORS), vmin=-0.5, vmax=2.5,
               interpolation="nearest")
     handles = [Patch(facecolor=c, edgecolor="#555555", label=n)
                for c, n in zip(VOXEL_STATE_COLORS, ("unseen", "empty", "near surface"))]
     if field is not None:
-        f = np.take(field, index, axis=axis)
-        if f.min() < 0 < f.max():
-            u = lo[0] + spacing * np.arange(plane.shape[0])
-            v = lo[1] + spacing * np.arange(plane.shape[1])
-            ax.contour(u, v, f.T, levels=[0.0], colors=COLORS["delaunay"], linewidths=1.2)
+        zero_set = where.take(field)
+        if zero_set.min() < 0 < zero_set.max():
+            ax.contour(where.u, where.v, zero_set, levels=[0.0], colors=COLORS["delaunay"],
+                       linewidths=1.2)
         handles.append(Line2D([], [], color=COLORS["delaunay"], label="zero set"))
-    names = "xyz"
-    ax.set_xlabel(names[keep[0]])
-    ax.set_ylabel(names[keep[1]])
-    ax.set_aspect("equal")
+    where.label(ax)
     if legend:                      # outside the slice, to its right
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0),
                   fontsize=9, framealpha=0.9)
@@ -254,7 +242,6 @@ def cube_case_for_view(case, *, camera_position=None, method="resolved"):
     int
         A case index in the rotation class of ``case``.
     """
-
     position, focus, _ = camera_position or CUBE_VIEW
     view = np.subtract(position, focus)
     view = view / np.linalg.norm(view)

@@ -46,7 +46,6 @@ def plot_cocone_2d(points, theta, ax=None, *, site=0, box=None, reach=None):
     >>> t = np.linspace(0, 2 * np.pi, 30, endpoint=False)
     >>> ax = plot_cocone_2d(np.c_[2 * np.cos(t), np.sin(t)], np.pi / 8)
     """
-
     points = as_points(points, dim=2)
     if box is None:
         low, high = points.min(axis=0), points.max(axis=0)
