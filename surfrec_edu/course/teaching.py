@@ -10,6 +10,7 @@ import html
 import inspect
 import textwrap
 
+from .._validation import as_integer
 from .widgets import headless
 
 __all__ = ["show_source", "source_of", "Quiz", "quiz"]
@@ -110,9 +111,8 @@ class Quiz:
         options = [str(o) for o in options]
         if len(options) < 2 or len(set(options)) != len(options):
             raise ValueError("a quiz needs at least two distinct options")
-        if not isinstance(answer, int) or not 0 <= answer < len(options):
-            raise ValueError(f"answer must be the index of an option (0 to {len(options) - 1}), "
-                             f"got {answer!r}")
+        answer = as_integer(answer, "answer (the index of the right option)",
+                            minimum=0, maximum=len(options) - 1)
         explanations = [""] * len(options) if explanations is None else [str(e) for e in explanations]
         if len(explanations) != len(options):
             raise ValueError(f"{len(options)} options but {len(explanations)} explanations")

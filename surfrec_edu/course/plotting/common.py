@@ -21,7 +21,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.collections import EllipseCollection, LineCollection, PolyCollection
 
-from ..._validation import as_edges, as_faces, as_points
+from ..._validation import (
+    as_edges, as_faces, as_integer, as_number, as_points, as_positive,
+)
 from ...foundations.voronoi import clipped_voronoi_cells
 
 __all__ = ["PALETTE", "COLORS", "setup_notebook", "new_axes", "plot_points",
@@ -408,6 +410,7 @@ def interactive_view(plotter, *, title, height=520):
 
     from IPython.display import HTML
 
+    height = as_integer(height, "height", minimum=1)
     if not isinstance(title, str) or not title.strip():
         raise ValueError("interactive_view needs a title saying what the view shows")
     with tempfile.TemporaryDirectory() as folder:
@@ -490,6 +493,9 @@ def grid_slice(shape, origin, spacing, *, axis=2, value=0.0):
     -------
     GridSlice
     """
+    axis = as_integer(axis, "axis", minimum=0, maximum=2)
+    spacing = as_positive(spacing, "spacing")
+    value = as_number(value, "value")
     origin = np.asarray(origin, dtype=float)
     index = int(np.clip(round((value - origin[axis]) / spacing), 0, shape[axis] - 1))
     axes = tuple(a for a in range(3) if a != axis)

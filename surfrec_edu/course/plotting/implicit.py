@@ -7,7 +7,7 @@ pivoting rolls over samples in the plane (chapter 19).
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..._validation import as_edges, as_points
+from ..._validation import as_edges, as_integer, as_points
 from .common import COLORS, grid_slice, new_axes, plot_circles, plot_edges, plot_points
 
 __all__ = ["plot_volume_slice", "plot_circle_roll"]
@@ -96,7 +96,7 @@ def plot_circle_roll(points, roll, ax=None, *, steps=None, circles="last", size=
     centers = np.asarray(roll.centers, dtype=float).reshape(-1, 2)
     if circles not in ("last", "all", "none"):
         raise ValueError(f"circles must be 'last', 'all' or 'none', got {circles!r}")
-    steps = len(edges) if steps is None else int(np.clip(steps, 0, len(edges)))
+    steps = len(edges) if steps is None else min(max(as_integer(steps, "steps"), 0), len(edges))
     ax = new_axes(ax)
     plot_points(points, ax, size=size, label="samples", zorder=4)
     if steps:

@@ -13,6 +13,7 @@ from matplotlib.patches import Patch
 from ...scans.marching_cubes import (
     CORNERS, EDGE_MIDPOINTS, case_table, cube_symmetries, transform_cases,
 )
+from ..._validation import as_integer
 from .common import COLORS, PALETTE, grid_slice, new_axes, new_plotter, plot_mesh
 
 __all__ = ["plot_range_image", "SCAN_COLORS", "plot_scans", "plot_color_key",
@@ -242,6 +243,7 @@ def cube_case_for_view(case, *, camera_position=None, method="resolved"):
     int
         A case index in the rotation class of ``case``.
     """
+    case = as_integer(case, "case", minimum=0, maximum=255)
     position, focus, _ = camera_position or CUBE_VIEW
     view = np.subtract(position, focus)
     view = view / np.linalg.norm(view)
@@ -304,9 +306,8 @@ def plot_cube_case(case, plotter=None, *, method="resolved", title=None, corner_
     import pyvista as pv
 
 
+    case = as_integer(case, "case", minimum=0, maximum=255)
     table = case_table(method=method)
-    if not isinstance(case, (int, np.integer)) or not 0 <= int(case) <= 255:
-        raise ValueError(f"case must be an integer from 0 to 255, got {case!r}")
     plotter = new_plotter(plotter)
     plotter.add_mesh(pv.Box((0, 1, 0, 1, 0, 1)).extract_all_edges(), color=PALETTE["grey"],
                      line_width=2)

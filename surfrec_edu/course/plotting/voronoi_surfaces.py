@@ -8,7 +8,7 @@ computes.
 import numpy as np
 from matplotlib.patches import Polygon
 
-from ..._validation import as_points
+from ..._validation import as_integer, as_points, as_positive
 from ...foundations.voronoi import clipped_voronoi_cells
 from ...voronoi_surfaces.cocone2d import cocone_edges
 from .common import COLORS, new_axes, plot_edges, plot_points, plot_voronoi_cells
@@ -47,6 +47,7 @@ def plot_cocone_2d(points, theta, ax=None, *, site=0, box=None, reach=None):
     >>> ax = plot_cocone_2d(np.c_[2 * np.cos(t), np.sin(t)], np.pi / 8)
     """
     points = as_points(points, dim=2)
+    site = as_integer(site, "site", minimum=0, maximum=len(points) - 1)
     if box is None:
         low, high = points.min(axis=0), points.max(axis=0)
         box = np.array([low - 0.25 * (high - low), high + 0.25 * (high - low)])
@@ -58,6 +59,7 @@ def plot_cocone_2d(points, theta, ax=None, *, site=0, box=None, reach=None):
     p = points[site]
     v = pole_data.normal_plus[site]
     tangent = np.array([-v[1], v[0]])
+    reach = as_positive(reach, "reach", allow_none=True)
     reach = float(np.linalg.norm(box[1] - box[0])) if reach is None else reach
     angles = np.linspace(-theta, theta, 30)
     rot = lambda a: np.cos(a)[:, None] * tangent + np.sin(a)[:, None] * v
