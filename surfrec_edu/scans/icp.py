@@ -3,17 +3,20 @@
 Two scans of the same object, taken from different positions, overlap in
 part of the surface. Registering them means finding the rigid motion that
 brings the overlap into coincidence. With known correspondences the best
-motion in the least-squares sense has a closed form
-(:func:`best_rigid_transform`, via the singular value decomposition of a
-3x3 cross-covariance matrix [3]_ [4]_). Without them, the iterative closest
+motion in the least-squares sense has a closed form (:func:`kabsch`,
+:func:`best_rigid_transform`: the singular value decomposition of a 3x3
+cross-covariance matrix [3]_ [4]_). Without them, the iterative closest
 point method of Besl and McKay [1]_ guesses them: pair each source point
 with its closest target point, solve for the best motion, move, and repeat
-(:func:`icp`). Chen and Medioni [2]_ minimise the distance to the target's
-tangent plane instead of to the target point (``method="point_to_plane"``),
-which lets the source slide along the surface and converges in far fewer
-iterations. Pairs that are too far apart, or whose target point lies on the
-boundary of the target scan, are rejected: they pair parts of the source
-that the target never saw [5]_.
+(:func:`besl_mckay`, the method as published: every pair kept). Chen and
+Medioni [2]_ minimise the distance to the target's tangent plane instead
+(:func:`point_to_plane_step`), which lets the source slide along the
+surface and converges in far fewer iterations.
+
+Partial views need more than that, and :func:`icp`, the function to use,
+adds it: a distance threshold that shrinks from the target's extent to its
+sample spacing, rejection of pairs on the target's boundary [5]_ and of
+pairs far beyond the median, and a stop as soon as the loop stops moving.
 
 :func:`register_sequential` and :func:`refine_multiview` register a whole
 set of scans: each against the union of those already placed, then each
@@ -31,6 +34,8 @@ References
    between two point patterns", IEEE TPAMI 13(4), 1991.
 .. [5] G. Turk and M. Levoy, "Zippered polygon meshes from range images",
    SIGGRAPH 1994.
+.. [6] Z. Zhang, "Iterative point matching for registration of free-form
+   curves and surfaces", IJCV 13(2), 1994.
 """
 
 from typing import NamedTuple
@@ -38,22 +43,30 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .._validation import as_faces, as_neighbour_count, as_points
+from .._validation import as_integer, as_neighbour_count, as_number, as_points
 from ..foundations.normals import pca_normals, unit_normals
+from . import _icp_steps as steps
+from .range_images import RangeImage
 
 __all__ = [
     "ICPResult",
+    "besl_mckay",
     "best_rigid_transform",
     "icp",
+    "kabsch",
+    "point_to_plane_step",
     "rotation_angle",
     "transform_points",
     "register_sequential",
     "refine_multiview",
 ]
 
+#: Why the loop stopped, the values of ``ICPResult.reason``.
+REASONS = ("converged", "cycle", "max_iterations", "too_few_pairs")
+
 
 class ICPResult(NamedTuple):
-    """The outcome of :func:`icp`.
+    """The outcome of :func:`icp` and :func:`besl_mckay`.
 
     Attributes
     ----------
@@ -66,15 +79,23 @@ class ICPResult(NamedTuple):
     iterations : int
         Correspondence searches made (one nearest-neighbour query each).
     converged : bool
-        True if the last step moved the source by less than ``tolerance``
-        once the distance threshold had reached its final value.
+        True if the loop stopped because it stopped moving: ``reason`` is
+        ``"converged"`` or ``"cycle"``.
     history : dict of str to ndarray
         Per iteration ``i`` (state before that iteration's update):
         ``"rmse"`` (closest-point RMS of the accepted pairs), ``"pairs"``
         (accepted pairs), ``"max_distance"`` (the threshold used),
-        ``"step_angle"`` and ``"step_translation"`` (size of the update) and
-        ``"transform"`` (shape ``(iterations + 1, 4, 4)``: the initial
+        ``"step_angle"`` and ``"step_translation"`` (size of the update, NaN
+        for a search that made none) and ``"transform"`` (the initial
         transform followed by the transform after each update).
+    reason : str
+        Why it stopped: ``"converged"`` (a step below ``tolerance`` at the
+        final threshold), ``"cycle"`` (back, within ``tolerance``, at a
+        state of two to four iterations before: the pairs alternate and
+        nothing more will change), ``"max_iterations"`` or
+        ``"too_few_pairs"``.
+    schedule : tuple of float
+        ``(start, stop)`` of the distance threshold used.
     """
 
     transform: np.ndarray
@@ -82,6 +103,8 @@ class ICPResult(NamedTuple):
     iterations: int
     converged: bool
     history: dict
+    reason: str = "converged"
+    schedule: tuple = (np.inf, np.inf)
 
 
 def transform_points(transform, points):
@@ -96,7 +119,7 @@ def transform_points(transform, points):
     -------
     ndarray, shape (n, 3)
     """
-    transform = _check_transform(transform, "transform")
+    transform = steps.check_transform(transform, "transform")
     points = as_points(points, dim=3)
     return points @ transform[:3, :3].T + transform[:3, 3]
 
@@ -113,30 +136,17 @@ def rotation_angle(transform):
     >>> float(rotation_angle(np.eye(4)))
     0.0
     """
-    R = np.asarray(transform, dtype=np.float64)
-    R = R[:3, :3]
+    R = np.asarray(transform, dtype=np.float64)[:3, :3]
     skew = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     return float(np.arctan2(np.linalg.norm(skew), np.trace(R) - 1.0))
 
 
-def _check_transform(transform, name):
-    transform = np.array(transform, dtype=np.float64)
-    if transform.shape != (4, 4):
-        raise ValueError(f"{name} must be a (4, 4) matrix, got shape {transform.shape}")
-    if not np.all(np.isfinite(transform)):
-        raise ValueError(f"{name} contains NaN or infinite values")
-    R = transform[:3, :3]
-    if not np.allclose(transform[3], [0, 0, 0, 1]) or not np.allclose(R.T @ R, np.eye(3), atol=1e-6) \
-            or np.linalg.det(R) < 0:
-        raise ValueError(f"{name} must be a rigid motion (orthonormal rotation, det +1, last row 0 0 0 1)")
-    return transform
-
-
-def _kabsch(H, ca, cb):
+def kabsch(H, ca, cb):
     """Best rigid motion from the cross-covariance ``H`` (3x3) and centroids.
 
     ``H = sum_i w_i (a_i - ca)(b_i - cb)^T``; returns the 4x4 motion taking
-    ``a`` onto ``b`` and the singular values of ``H``.
+    ``a`` onto ``b``: ``R = V D U^T`` with ``D = diag(1, 1, det(V U^T))``
+    (the reflection guard), ``t = cb - R ca``.
     """
     U, S, Vt = np.linalg.svd(H)
     d = np.sign(np.linalg.det(Vt.T @ U.T))
@@ -147,51 +157,6 @@ def _kabsch(H, ca, cb):
     T = np.eye(4)
     T[:3, :3] = R
     T[:3, 3] = cb - R @ ca
-    return T, S
-
-
-# Rows per block of the per-pair sums in the ICP loop. Whole-array
-# expressions over tens of thousands of pairs are about twice as slow (their
-# temporaries leave the cache), and OpenBLAS runs a product over all the rows
-# on several threads, which keep spinning for a while after it returns and
-# take the cores from the nearest-neighbour query that follows. Blocks this
-# small stay in the cache and on one thread.
-_BLOCK = 4096
-
-
-def _blocks(n):
-    """Slices of at most ``_BLOCK`` rows covering ``range(n)``."""
-    return (slice(start, start + _BLOCK) for start in range(0, n, _BLOCK))
-
-
-def _move(points, T, out):
-    """``points @ R.T + t`` (n, 3) into ``out``, in blocks of rows."""
-    Rt = np.ascontiguousarray(T[:3, :3].T)
-    for rows in _blocks(len(points)):
-        np.matmul(points[rows], Rt, out=out[rows])
-    out += T[:3, 3]
-    return out
-
-
-def _point_to_point_step(p, q, c):
-    """Besl-McKay step: the best rigid motion of the pairs ``p -> q``.
-
-    Every sum it needs is in the 7x7 matrix ``X^T X`` of the rows ``[p - c,
-    q - c, 1]``: the centroids and the 3x3 cross-covariance that
-    :func:`_kabsch` decomposes. (A reference point ``c`` near both sets
-    keeps the subtraction of the centroids' product accurate.)
-    """
-    G = np.zeros((7, 7))
-    for rows in _blocks(len(p)):
-        X = np.empty((len(p[rows]), 7))
-        X[:, :3] = p[rows] - c
-        X[:, 3:6] = q[rows] - c
-        X[:, 6] = 1.0
-        G += X.T @ X
-    G /= len(p)                          # mean products
-    ca, cb = G[:3, 6], G[3:6, 6]
-    H = G[:3, 3:6] - np.outer(ca, cb)    # mean (p - p_bar)(q - q_bar)^T
-    T, _ = _kabsch(H, ca + c, cb + c)
     return T
 
 
@@ -268,157 +233,264 @@ def best_rigid_transform(a, b, weights=None):
     ca = w @ a
     cb = w @ b
     H = (a - ca).T @ ((b - cb) * w[:, None])      # 3x3 cross-covariance
-    T, _ = _kabsch(H, ca, cb)
-    return T
+    return kabsch(H, ca, cb)
+
+
 
 
 # ---------------------------------------------------------------------------
-# ICP
+# The two steps and the plain loop (the book shows these)
 
 
-def _rotation_from_vector(omega):
-    """Rodrigues' formula: the rotation by ``|omega|`` about ``omega``."""
+def _motion_from_twist(x, centre):
+    """The rigid motion turning by ``x[:3]`` (Rodrigues) about ``centre``, then moving by ``x[3:]``."""
+    omega = x[:3]
     angle = np.linalg.norm(omega)
-    if angle < 1e-300:
-        return np.eye(3)
-    k = omega / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * (K @ K)
-
-
-def _point_to_plane_step(p, q, n, c=None):
-    """Chen-Medioni linearised step: minimise sum ((R p + t - q) . n)^2.
-
-    With ``R ~ I + [omega]_x`` the residual ``(p - q) . n + omega . (p x n) +
-    t . n`` is linear in ``(omega, t)``; solve the 6x6 normal equations
-    (points centred for conditioning), then build an exact rotation.
-    """
-    if c is None:
-        c = p.mean(axis=0)
-    # G = A^T A for the rows [(p - c) x n, n, r], summed in blocks of rows:
-    # M = G[:6, :6] and rhs = G[:6, 6] are the normal equations
-    G = np.zeros((7, 7))
-    for rows in _blocks(len(p)):
-        pr, qr, nr = p[rows], q[rows], n[rows]
-        A = np.empty((len(pr), 7))
-        x, y, z = (pr - c).T
-        nx, ny, nz = nr.T
-        A[:, 0] = y * nz - z * ny      # (p - c) x n: rotation columns
-        A[:, 1] = z * nx - x * nz
-        A[:, 2] = x * ny - y * nx
-        A[:, 3:6] = nr                 # translation columns
-        A[:, 6] = np.einsum("ij,ij->i", qr - pr, nr)    # r = -(p - q) . n
-        G += A.T @ A
-    M, rhs = G[:6, :6], G[:6, 6]
-    try:
-        solution = np.linalg.solve(M, rhs)
-        if not np.all(np.isfinite(solution)):
-            raise np.linalg.LinAlgError
-    except np.linalg.LinAlgError:  # a planar or linear target: minimum-norm step
-        solution = np.linalg.lstsq(M, rhs, rcond=None)[0]
-    R = _rotation_from_vector(solution[:3])
+    R = np.eye(3)
+    if angle > 1e-300:
+        k = omega / angle
+        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        R = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * (K @ K)
     T = np.eye(4)
     T[:3, :3] = R
-    T[:3, 3] = c + solution[3:] - R @ c
+    T[:3, 3] = centre + x[3:] - R @ centre
     return T
 
 
-def _grid_boundary(image):
-    """Valid cells of a range image with an empty 4-neighbour (or on the grid's edge)."""
-    valid = image.valid
-    padded = np.pad(valid, 1, constant_values=False)
-    interior = (padded[:-2, 1:-1] & padded[2:, 1:-1] & padded[1:-1, :-2] & padded[1:-1, 2:])
-    return (valid & ~interior)[valid]
+def point_to_plane_step(p, q, n, centre=None):
+    """Chen-Medioni linearised step: minimise sum ((R p + t - q) . n)^2.
 
+    With ``R ~ I + [omega]_x`` about ``centre`` (the mean of ``p`` by
+    default, for conditioning), the residual ``(p - q) . n + omega . ((p -
+    c) x n) + t . n`` is linear in ``(omega, t)``: one least-squares solve,
+    then an exact rotation by ``omega``.
 
-class _Flagged(NamedTuple):
-    """Target points with boundary flags (internal, for multi-view registration)."""
+    Parameters
+    ----------
+    p, q, n : ndarray, shape (k, 3)
+        Source points, their target points and the target normals.
+    centre : ndarray, shape (3,), optional
 
-    points: np.ndarray
-    boundary: np.ndarray
-
-
-def _as_target(target, *, normals=False):
-    """Target points, boundary flags and, if asked, surface normals (None where not known).
-
-    A range image's normals come from its triangulation
-    (:func:`~surfrec_edu.range_images.pixel_normals`), a mesh's are its
-    vertex normals; NaN rows mark points in no triangle.
+    Returns
+    -------
+    ndarray, shape (4, 4)
     """
-    from ..foundations.mesh import boundary_edges, vertex_normals
-    from .range_images import RangeImage, pixel_normals
-
-    if isinstance(target, RangeImage):
-        surface = None
-        if normals:
-            surface = pixel_normals(target)[target.valid] @ target.pose[:3, :3].T
-        return target.world_points(), _grid_boundary(target), surface
-    if isinstance(target, _Flagged):
-        return target.points, target.boundary, None
-    if isinstance(target, tuple) and len(target) == 2:
-        vertices = as_points(target[0], dim=3, name="target vertices")
-        faces = as_faces(target[1], n_vertices=len(vertices), name="target faces")
-        # vertices on a boundary edge, and those no face uses (isolated points)
-        boundary = np.ones(len(vertices), dtype=bool)
-        boundary[faces.reshape(-1)] = False
-        boundary[boundary_edges(faces).reshape(-1)] = True
-        surface = None
-        if normals:
-            surface = vertex_normals(vertices, faces)
-            surface[~surface.any(axis=1)] = np.nan
-        return vertices, boundary, surface
-    return as_points(target, dim=3, min_points=3, name="target"), None, None
+    c = p.mean(axis=0) if centre is None else centre
+    A = np.c_[np.cross(p - c, n), n]              # rows: rotation, translation
+    b = np.einsum("ij,ij->i", q - p, n)           # minus the plane distances
+    x = np.linalg.lstsq(A, b, rcond=None)[0]
+    return _motion_from_twist(x, c)
 
 
-def _as_source(source):
-    from .range_images import RangeImage
+def besl_mckay(source, target, init=None, *, max_iterations=50, tolerance=1e-9):
+    """Plain ICP as Besl and McKay (1992) published it: every pair kept.
 
-    if isinstance(source, RangeImage):
-        return source.world_points()
-    if isinstance(source, tuple) and len(source) == 2:
-        return as_points(source[0], dim=3, name="source vertices")
-    return as_points(source, dim=3, min_points=3, name="source")
+    Pair each source point with its closest target point, move the source by
+    the best rigid motion of the pairs (:func:`kabsch`), repeat until a step
+    turns by less than ``tolerance`` radians and moves the source's centroid
+    by less than ``tolerance`` times the target's bounding-box diagonal.
+    Right when the source sees nothing the target does not; on partial
+    views the pairs outside the overlap pull it off (use :func:`icp`).
+
+    Returns
+    -------
+    ICPResult
+        ``history`` holds ``"rmse"`` and ``"transform"`` only.
+    """
+    src = as_points(source, dim=3, min_points=3, name="source")
+    tgt = as_points(target, dim=3, min_points=3, name="target")
+    T = np.eye(4) if init is None else steps.check_transform(init, "init")
+    max_iterations = as_integer(max_iterations, "max_iterations", minimum=1)
+    tree = cKDTree(tgt)
+    size = np.linalg.norm(tgt.max(axis=0) - tgt.min(axis=0))
+    rmse, transforms, reason = [], [T], "max_iterations"
+    for _ in range(max_iterations):
+        moved = src @ T[:3, :3].T + T[:3, 3]
+        distance, index = tree.query(moved)          # closest points
+        rmse.append(np.sqrt(np.mean(distance ** 2)))
+        paired = tgt[index]
+        ca, cb = moved.mean(axis=0), paired.mean(axis=0)
+        H = (moved - ca).T @ (paired - cb) / len(moved)
+        step = kabsch(H, ca, cb)                     # best motion for the pairs
+        T = step @ T
+        transforms.append(T)
+        shift = np.linalg.norm(step[:3, :3] @ ca + step[:3, 3] - ca)
+        if rotation_angle(step) < tolerance and shift < tolerance * size:
+            reason = "converged"
+            break
+    history = {"rmse": np.array(rmse), "transform": np.array(transforms)}
+    return ICPResult(T, float(rmse[-1]), len(rmse), reason == "converged",
+                     history, reason)
 
 
-def _schedule(max_distance):
-    """(start, stop) of the distance threshold."""
-    if max_distance is None:
-        return np.inf, np.inf
-    values = np.atleast_1d(np.asarray(max_distance, dtype=np.float64))
-    if values.ndim != 1 or len(values) not in (1, 2) or not np.all(values > 0):
-        raise ValueError(
-            "max_distance must be a positive number or a pair (start, stop) of positive numbers, "
-            f"got {max_distance!r}"
-        )
-    start, stop = values[0], values[-1]
-    if stop > start:
-        raise ValueError(f"a shrinking max_distance needs start >= stop, got ({start}, {stop})")
-    return float(start), float(stop)
+# ---------------------------------------------------------------------------
+# ICP as a user should run it
 
 
-def icp(source, target, init=None, *, method="point_to_point", max_iterations=50, tolerance=1e-9,
-        max_distance=None, shrink=0.7, settle=0.1, trim=None, target_normals=None, normal_k=12,
-        reject_boundary=False, min_pairs=None, coarse_sample=None, seed=0, workers=1):
-    """Iterative closest point registration of ``source`` onto ``target``.
+class _Problem(NamedTuple):
+    """What the loop of :func:`icp` works with, checked once."""
+
+    method: str
+    source: np.ndarray
+    coarse: np.ndarray          # the source subset of the coarse iterations, or None
+    target: np.ndarray
+    tree: cKDTree
+    boundary: np.ndarray        # True for target points whose pairs are rejected, or None
+    normals: object             # steps.TargetNormals for point-to-plane, or None
+    start: float
+    stop: float
+    size: float                 # the target's bounding-box diagonal
+    radius: float               # RMS distance of the source from its centroid
+    centre: np.ndarray          # the source's centroid
+    trim: float
+    min_pairs: int
+    workers: int
+
+
+def _prepare(source, target, method, options):
+    """Check the input of :func:`icp` once and set up the tree, normals and schedule."""
+    if method not in ("point_to_point", "point_to_plane"):
+        raise ValueError("method must be 'point_to_point' or 'point_to_plane', "
+                         f"got {method!r}")
+    src = steps.as_source(source)
+    plane = method == "point_to_plane"
+    given = options["target_normals"]
+    shrinking = options["max_distance"] is None or np.size(options["max_distance"]) == 2
+    tgt, boundary, surface = steps.as_target(
+        target, normals=(plane or shrinking) and given is None)
+    reject = options["reject_boundary"]
+    if reject and boundary is None:
+        raise ValueError("reject_boundary needs to know the target's boundary: give the "
+                         "target as a mesh (vertices, faces) or a RangeImage")
+    if reject is None:
+        reject = boundary is not None
+    trim = steps.check_fraction(options["trim"], "trim")
+    min_pairs = options["min_pairs"]
+    min_pairs = (6 if plane else 3) if min_pairs is None else as_integer(
+        min_pairs, "min_pairs", minimum=3)
+    workers = as_integer(options["workers"], "workers", minimum=-1)
+    tree = cKDTree(tgt)
+    normals = None
+    if plane or shrinking:
+        k = as_neighbour_count(options["normal_k"], len(tgt), name="normal_k")
+        if given is not None:
+            surface = unit_normals(given, len(tgt), name="target_normals")
+        normals = steps.TargetNormals(tgt, tree, surface, k, workers)
+    start, stop = steps.distance_schedule(options["max_distance"], tgt, tree)
+    fraction = steps.check_fraction(options["coarse_sample"], "coarse_sample")
+    coarse = steps.coarse_subset(src, fraction, min_pairs, options["seed"], start > stop)
+    size = float(np.linalg.norm(tgt.max(axis=0) - tgt.min(axis=0))) or 1.0
+    return _Problem(method, src, coarse, tgt, tree, boundary if reject else None, normals,
+                    start, stop, size, steps.rms_radius(src), src.mean(axis=0), trim,
+                    min_pairs, workers)
+
+
+class _Pairs(NamedTuple):
+    p: np.ndarray               # moved source points
+    q: np.ndarray               # their closest target points
+    index: np.ndarray           # of q in the target
+    distance: np.ndarray
+
+
+def _correspond(problem, T, threshold, final):
+    """Closest target points of the moved source, the rejected pairs dropped.
+
+    Returns ``(pairs, count, rmse)``; ``pairs`` is None with fewer than
+    ``min_pairs`` accepted.
+    """
+    points = problem.source if problem.coarse is None or final else problem.coarse
+    moved = steps.move(points, T, out=np.empty_like(points))
+    bound = threshold * 1.0000001 if np.isfinite(threshold) else np.inf
+    distance, index = problem.tree.query(moved, distance_upper_bound=bound,
+                                         workers=problem.workers)
+    accept = steps.accept_pairs(distance, index, threshold, problem.boundary,
+                                problem.trim, problem.min_pairs)
+    count = int(np.count_nonzero(accept))
+    if count < problem.min_pairs:
+        return None, count, np.nan
+    if count < len(moved):                 # (np.take: faster than moved[kept])
+        kept = np.flatnonzero(accept)
+        distance, index, moved = distance[kept], index[kept], np.take(moved, kept, axis=0)
+    rmse = float(np.sqrt(np.einsum("i,i->", distance, distance) / count))
+    q = np.take(problem.target, index, axis=0)
+    return _Pairs(moved, q, index, distance), count, rmse
+
+
+def _fit(problem, pairs, centre, mode):
+    """The step for the pairs in one of the loop's three modes.
+
+    ``"own"``: the method's own step, Kabsch (point-to-point) or the
+    linearised plane step; ``"slide"``: the plane step (with the small
+    point-to-point term); ``"coarse"``: the plane step with an equal
+    point-to-point term, while the threshold shrinks.
+    """
+    if problem.method == "point_to_point" and (mode == "own" or problem.normals is None):
+        return kabsch(*steps.pair_moments(pairs.p, pairs.q, centre))
+    n = problem.normals(pairs.index)
+    weight = steps.COARSE_POINT_WEIGHT if mode == "coarse" else steps.POINT_WEIGHT
+    M, rhs = steps.plane_system(pairs.p, pairs.q, n, centre, weight)
+    try:
+        x = np.linalg.solve(M, rhs)
+        if not np.all(np.isfinite(x)):
+            raise np.linalg.LinAlgError
+    except np.linalg.LinAlgError:  # a planar or linear target: minimum-norm step
+        x = np.linalg.lstsq(M, rhs, rcond=None)[0]
+    return _motion_from_twist(x, centre)
+
+
+def _stopped(history, step, centre, tolerance, size):
+    """``"converged"`` (a step below tolerance), ``"cycle"`` (back at an earlier state) or None."""
+    angle, shift = steps.step_size(step, centre)
+    if angle < tolerance and shift < tolerance * size:
+        return "converged"
+    if steps.returned(history.transforms, centre, tolerance, size):
+        return "cycle"
+    return None
+
+
+def icp(source, target, init=None, *, method="point_to_point", max_iterations=100,
+        tolerance=1e-9, max_distance=None, shrink=0.7, settle=0.1, trim=None,
+        target_normals=None, normal_k=12, reject_boundary=None, min_pairs=None,
+        coarse_sample=None, seed=0, workers=1):
+    """Iterative closest point registration of ``source`` onto ``target``: use this one.
 
     Repeat: move the source by the current transform, pair each source
     point with its closest target point (one k-d tree over the target, built
-    once), reject the pairs farther apart than the threshold (and, with
-    ``reject_boundary``, those whose target point is on the target's
-    boundary; with ``trim``, all but the closest fraction), and update the
-    transform by the best step for the accepted pairs:
+    once), drop the pairs that cannot be right, and update the transform by
+    the best step for the rest:
 
     - ``"point_to_point"`` (Besl and McKay 1992): the closed-form best
-      rigid motion (:func:`best_rigid_transform`);
+      rigid motion of the pairs (:func:`kabsch`);
     - ``"point_to_plane"`` (Chen and Medioni 1992): the motion minimising
       the squared distances to the target points' tangent planes, linearised
-      for small rotations and solved as 6x6 least squares.
+      (:func:`point_to_plane_step`), plus ``1e-3`` times the point-to-point
+      equations, which fix the motions the planes leave free (a surface of
+      revolution turning about its axis) and change nothing where the
+      planes decide.
 
-    Stop when a step moves the source by less than ``tolerance`` (rotation
-    angle in radians, and translation relative to the target's bounding-box
-    diagonal) once the threshold has shrunk to its final value (converged),
-    after ``max_iterations``, or when fewer than ``min_pairs`` pairs survive
-    (not converged; the transform is then the last one computed).
+    The pairs dropped, and where the defaults come from:
+
+    1. farther apart than a distance threshold, which shrinks by ``shrink``
+       each time the source has settled at it, from a quarter of the
+       target's bounding-box diagonal down to twice the target's sample
+       spacing (the median distance from a target point to its nearest
+       neighbour): far pairs help at first, then only the overlap counts;
+    2. at that final threshold, also those farther apart than 3 times the
+       median distance of the pairs within it (Zhang 1994). On views cut
+       from one sample the overlap's pairs end at distance 0 and every other
+       pair a spacing away, so only the overlap is left and the answer is
+       exact; on real scans the median is about a third of the spacing;
+    3. those whose target point is on the target's boundary (Turk and Levoy
+       1994), by default whenever the target knows its boundary (a mesh or
+       a RangeImage): they pair parts of the source the target never saw;
+    4. with ``trim``, all but the closest fraction.
+
+    The loop stops when it stops moving, and ``reason`` says how: a step
+    below ``tolerance`` at the final threshold (``"converged"``), or back
+    within ``tolerance`` at a state of two to four iterations before
+    (``"cycle"``: two pair sets that each lead to the other, so more
+    iterations only repeat them; also converged); otherwise
+    ``"max_iterations"`` or ``"too_few_pairs"`` (not converged).
 
     Parameters
     ----------
@@ -428,68 +500,61 @@ def icp(source, target, init=None, *, method="point_to_point", max_iterations=50
     target : array_like (m, 3), mesh ``(vertices, faces)`` or RangeImage
         The fixed points. A mesh or range image also tells which points are
         on the boundary (vertices on boundary edges or in no face; valid
-        cells with an empty neighbour), for ``reject_boundary``.
+        cells with an empty neighbour).
     init : array_like, shape (4, 4), optional
         Initial guess of the transform (identity by default).
     method : {"point_to_point", "point_to_plane"}
     max_iterations : int, optional
     tolerance : float, optional
-        Convergence threshold on the step size.
+        Step size (radians, and fraction of the target's diagonal) below
+        which the loop has stopped moving.
     max_distance : float or (float, float), optional
-        Reject pairs farther apart than this. A pair ``(start, stop)``
-        shrinks the threshold geometrically by ``shrink`` from ``start`` down
-        to ``stop``, a coarse-to-fine schedule: far pairs help at first, then
-        only the true overlap should count (see also ``settle``). None: keep
-        all pairs.
+        A fixed threshold, or ``(start, stop)`` of a shrinking one, instead
+        of the default schedule above; ``np.inf`` keeps every pair.
     shrink : float, optional
-        Factor in ``(0, 1)`` by which the threshold shrinks.
+        Factor in ``(0, 1)`` by which the threshold shrinks (at once down to
+        the farthest accepted pair, if that is closer).
     settle : float, optional
         The threshold shrinks only after a step that moved the source by
-        less than ``settle`` times the threshold (about ``angle * radius +
-        shift``), so it does not outrun a slowly converging registration.
-        Use ``np.inf`` to shrink at every iteration.
+        less than ``settle`` times the threshold (``angle * radius +
+        shift``). Use ``np.inf`` to shrink at every iteration.
     trim : float, optional
         Keep only this fraction in ``(0, 1]`` of the accepted pairs, the
         closest ones (trimmed ICP).
     target_normals : array_like, shape (m, 3), optional
-        Target normals for point-to-plane (one per target point: per
-        vertex for a mesh, per valid cell for a range image). When omitted,
-        the target's own surface gives them where it has one: a mesh's
-        vertex normals (:func:`surfrec_edu.mesh.vertex_normals`), a range
-        image's normals from its triangulation
-        (:func:`surfrec_edu.range_images.pixel_normals`; Chen and Medioni
-        took them from the range image too). Plain points, and points in no
-        triangle, get PCA normals of ``normal_k`` neighbours
-        (:func:`surfrec_edu.normals.estimate_normals`, reusing the tree),
+        Target normals for point-to-plane. By default a mesh's vertex
+        normals, a range image's from its triangulation
+        (:func:`surfrec_edu.range_images.pixel_normals`), and PCA normals of
+        ``normal_k`` neighbours for plain points and points in no triangle,
         estimated only for the target points that get paired.
     normal_k : int, optional
     reject_boundary : bool, optional
-        Reject pairs whose closest target point is on the target's boundary
-        (Turk and Levoy 1994). Needs a mesh or range image target.
+        Reject pairs on the target's boundary; by default whenever the
+        target is a mesh or a RangeImage (True with plain points is an error).
     min_pairs : int, optional
         Stop (not converged) when fewer pairs survive; 3 for point-to-point
         and 6 for point-to-plane by default.
     coarse_sample : float, optional
-        While a shrinking threshold is above its final value, use only this
-        fraction in ``(0, 1]`` of the source points, a fixed random subset
-        (Rusinkiewicz and Levoy 2001: the coarse steps need few points);
-        every point once the threshold is final. All points by default.
+        While the threshold shrinks, use only this fraction in ``(0, 1]`` of
+        the source points, a fixed random subset (Rusinkiewicz and Levoy
+        2001); every point at the final threshold. All points by default.
     seed : int, optional
-        Seed of that random subset.
+        Seed of that subset.
     workers : int, optional
         Threads for the nearest-neighbour queries (``cKDTree.query``).
 
     Returns
     -------
     ICPResult
-        ``(transform, rmse, iterations, converged, history)``.
+        ``(transform, rmse, iterations, converged, history, reason, schedule)``.
 
     Raises
     ------
     ValueError
         For an unknown method, bad shapes or NaN, a non-rigid ``init``, a
         bad threshold, ``trim`` or ``shrink`` out of range, normals of the
-        wrong shape or of zero length, or ``reject_boundary`` with a plain point target.
+        wrong shape or of zero length, or ``reject_boundary`` with a plain
+        point target.
 
     Examples
     --------
@@ -499,141 +564,50 @@ def icp(source, target, init=None, *, method="point_to_point", max_iterations=50
     >>> motion = np.array([[c, -s, 0, 0.05], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
     >>> source = transform_points(np.linalg.inv(motion), target)
     >>> result = icp(source, target)
-    >>> bool(np.allclose(result.transform, motion, atol=1e-8)), result.converged
-    (True, True)
+    >>> bool(np.allclose(result.transform, motion, atol=1e-8)), result.reason
+    (True, 'converged')
     """
-    if method not in ("point_to_point", "point_to_plane"):
-        raise ValueError(f"method must be 'point_to_point' or 'point_to_plane', got {method!r}")
-    src = _as_source(source)
-    own_normals = method == "point_to_plane" and target_normals is None
-    tgt, boundary, surface_normals = _as_target(target, normals=own_normals)
-    if reject_boundary and boundary is None:
-        raise ValueError(
-            "reject_boundary needs to know the target's boundary: give the target as a mesh "
-            "(vertices, faces) or a RangeImage"
-        )
-    T = np.eye(4) if init is None else _check_transform(init, "init")
-    max_iterations = int(max_iterations)
-    if max_iterations < 1:
-        raise ValueError(f"max_iterations must be at least 1, got {max_iterations}")
-    start, stop = _schedule(max_distance)
-    if not 0 < shrink < 1:
-        raise ValueError(f"shrink must lie in (0, 1), got {shrink}")
-    if not settle > 0:
-        raise ValueError(f"settle must be positive, got {settle}")
-    if trim is not None and not 0 < trim <= 1:
-        raise ValueError(f"trim must lie in (0, 1], got {trim}")
-    if min_pairs is None:
-        min_pairs = 3 if method == "point_to_point" else 6
-
-    tree = cKDTree(tgt)
-    normals = have_normal = None
-    if method == "point_to_plane":
-        if target_normals is None:
-            # The surface's own normals where the target has them; the rest
-            # estimated lazily, only for the target points that get paired
-            # (reusing the tree): often a good part of the target never is.
-            if surface_normals is None:
-                normals = np.empty_like(tgt)
-                have_normal = np.zeros(len(tgt), dtype=bool)
-            else:
-                normals = surface_normals
-                have_normal = np.isfinite(normals[:, 0])
-                if have_normal.all():
-                    have_normal = None
-            normal_k = as_neighbour_count(normal_k, len(tgt), name="normal_k")
-        else:
-            normals = unit_normals(target_normals, len(tgt), name="target_normals")
-    size = float(np.linalg.norm(tgt.max(axis=0) - tgt.min(axis=0))) or 1.0
-    upper = np.inf if np.isinf(start) else start
-    # RMS distance of the source points from their centroid (rotation invariant):
-    # a step of angle a moves a typical point by about a * radius.
-    src_centre = src.mean(axis=0)
-    coarse = None
-    if coarse_sample is not None:
-        if not 0 < coarse_sample <= 1:
-            raise ValueError(f"coarse_sample must lie in (0, 1], got {coarse_sample}")
-        count = max(min_pairs, int(round(coarse_sample * len(src))))
-        if count < len(src) and start > stop:
-            chosen = np.random.default_rng(seed).choice(len(src), count, replace=False)
-            coarse = src[np.sort(chosen)]
-    radius = float(np.sqrt(np.mean(np.sum((src - src_centre) ** 2, axis=1))))
-
-    hist = {k: [] for k in ("rmse", "pairs", "max_distance", "step_angle", "step_translation")}
-    transforms = [T.copy()]
-    converged = False
-    threshold = start
-    iterations = 0
-    moved_src = np.empty_like(src)     # the moved points, reused
-    moved_coarse = None if coarse is None else np.empty_like(coarse)
-    for iteration in range(max_iterations):
-        if coarse is not None and threshold > stop:
-            moved = _move(coarse, T, out=moved_coarse)
-        else:
-            moved = _move(src, T, out=moved_src)
-        distance, index = tree.query(moved, distance_upper_bound=upper * 1.0000001, workers=workers)
-        iterations += 1
-        accept = distance <= threshold
-        if reject_boundary:
-            accept &= ~boundary[np.minimum(index, len(tgt) - 1)]
-        if trim is not None and trim < 1:
-            kept = np.flatnonzero(accept)
-            count = max(int(np.ceil(trim * len(kept))), min(min_pairs, len(kept)))
-            if count < len(kept):
-                part = np.argpartition(distance[kept], count - 1)[:count]
-                accept = np.zeros_like(accept)
-                accept[kept[part]] = True
-        pairs = int(np.count_nonzero(accept))
-        hist["pairs"].append(pairs)
-        hist["max_distance"].append(threshold)
-        if pairs < min_pairs:
-            hist["rmse"].append(np.nan)
-            hist["step_angle"].append(np.nan)
-            hist["step_translation"].append(np.nan)
+    problem = _prepare(source, target, method, dict(
+        max_distance=max_distance, trim=trim, target_normals=target_normals,
+        normal_k=normal_k, reject_boundary=reject_boundary, min_pairs=min_pairs,
+        coarse_sample=coarse_sample, seed=seed, workers=workers))
+    T = np.eye(4) if init is None else steps.check_transform(init, "init")
+    max_iterations = as_integer(max_iterations, "max_iterations", minimum=1)
+    tolerance = as_number(tolerance, "tolerance", low=0, low_open=True)
+    shrink = as_number(shrink, "shrink", low=0, high=1, low_open=True, high_open=True)
+    if settle != np.inf:
+        as_number(settle, "settle", low=0, low_open=True)
+    history = steps.History(T)
+    threshold, reason, stop = problem.start, "max_iterations", problem.stop
+    last, sliding = np.inf, method == "point_to_point" and problem.normals is not None
+    for _ in range(max_iterations):
+        mode = "coarse" if threshold > stop else "slide" if sliding else "own"
+        pairs, count, rmse = _correspond(problem, T, threshold, mode != "coarse")
+        history.pairs(threshold, count, rmse)
+        if pairs is None:
+            reason = "too_few_pairs"
             break
-        if pairs == len(moved):        # every pair accepted: no copies
-            d, j, p = distance, index, moved
-        else:                          # (np.take: faster than moved[kept])
-            kept = np.flatnonzero(accept)
-            d, j, p = distance[kept], index[kept], np.take(moved, kept, axis=0)
-        hist["rmse"].append(float(np.sqrt(np.einsum("i,i->", d, d) / pairs)))
-        q = np.take(tgt, j, axis=0)
-        # Centre for conditioning and for measuring the step: the moved
-        # source centroid (O(1), close enough to the pairs' centroid).
-        centre = T[:3, :3] @ src_centre + T[:3, 3]
-        if method == "point_to_point":
-            step = _point_to_point_step(p, q, centre)
-            centre = p.mean(axis=0)
-        else:
-            if have_normal is not None:
-                new = np.unique(j[~have_normal[j]])
-                if len(new):
-                    _, neighbours = tree.query(tgt[new], k=normal_k, workers=workers)
-                    normals[new] = pca_normals(tgt, neighbours)[0]
-                    have_normal[new] = True
-            n = np.take(normals, j, axis=0)
-            step = _point_to_plane_step(p, q, n, centre)
+        centre = T[:3, :3] @ problem.centre + T[:3, 3]
+        step = _fit(problem, pairs, centre, mode)
         T = step @ T
-        transforms.append(T.copy())
-        angle = rotation_angle(step)
-        shift = float(np.linalg.norm(step[:3, 3] + step[:3, :3] @ centre - centre))
-        hist["step_angle"].append(angle)
-        hist["step_translation"].append(shift)
-        final = threshold <= stop
-        if final and angle < tolerance and shift < tolerance * size:
-            converged = True
+        history.step(T, *steps.step_size(step, centre))
+        moved = history.values["step_angle"][-1] * problem.radius \
+            + history.values["step_translation"][-1]
+        if mode == "coarse":
+            if steps.settled(moved, last, settle * threshold):
+                threshold = max(stop, min(threshold * shrink, float(pairs.distance.max())))
+            last = moved
+            continue
+        reason = _stopped(history, step, centre, tolerance, problem.size)
+        if reason and mode == "slide":      # point-to-point: now its own steps
+            reason, sliding = None, False
+        if reason:
             break
-        # Shrink only once the source has nearly stopped moving at this
-        # threshold: the largest displacement of a pair is about
-        # angle * radius + shift.
-        if not final and angle * radius + shift < settle * threshold:
-            threshold = max(stop, threshold * shrink)
-            upper = threshold
-    history = {key: np.asarray(value, dtype=float) for key, value in hist.items()}
-    history["pairs"] = history["pairs"].astype(np.int64)
-    history["transform"] = np.array(transforms)
-    rmse = history["rmse"][-1] if len(history["rmse"]) else np.nan
-    return ICPResult(T, float(rmse), iterations, converged, history)
+    reason = reason or "max_iterations"
+    record = history.as_dict()
+    rmse = float(record["rmse"][-1])
+    return ICPResult(T, rmse, len(record["rmse"]), reason in ("converged", "cycle"),
+                     record, reason, (problem.start, stop))
 
 
 # ---------------------------------------------------------------------------
@@ -642,10 +616,8 @@ def icp(source, target, init=None, *, method="point_to_point", max_iterations=50
 
 def _scan_points(scan):
     """Points of a scan in its own frame, and its pose (identity for arrays)."""
-    from .range_images import RangeImage
-
     if isinstance(scan, RangeImage):
-        return scan.valid_points(), scan.pose, _grid_boundary(scan)
+        return scan.valid_points(), scan.pose, steps.grid_boundary(scan)
     return as_points(scan, dim=3, min_points=3, name="scan"), np.eye(4), None
 
 
@@ -677,7 +649,7 @@ def _register_one(source_local, target, flags, normals, init, options, reject_bo
     if normals is not None:
         options["target_normals"] = normals
     if reject_boundary:
-        return icp(source_local, _Flagged(target, flags), init, reject_boundary=True, **options)
+        return icp(source_local, steps.Flagged(target, flags), init, reject_boundary=True, **options)
     return icp(source_local, target, init, **options)
 
 
@@ -785,7 +757,7 @@ def refine_multiview(scans, poses=None, *, rounds=3, method="point_to_plane", ma
     if poses is None:
         poses = own
     else:
-        poses = [_check_transform(p, "poses[i]") for p in poses]
+        poses = [steps.check_transform(p, "poses[i]") for p in poses]
         if len(poses) != len(local):
             raise ValueError(f"poses must have one entry per scan: {len(poses)} != {len(local)}")
     options = dict(options, method=method, max_distance=max_distance, tolerance=tolerance)

@@ -6,10 +6,14 @@ from scipy.spatial import ConvexHull, cKDTree
 from scipy.spatial.transform import Rotation
 
 from surfrec_edu import datasets
+from surfrec_edu.scans import _icp_steps as steps
 from surfrec_edu.scans.icp import (
     ICPResult,
+    besl_mckay,
     best_rigid_transform,
     icp,
+    kabsch,
+    point_to_plane_step,
     refine_multiview,
     register_sequential,
     rotation_angle,
@@ -17,6 +21,7 @@ from surfrec_edu.scans.icp import (
 )
 from surfrec_edu.foundations.mesh import sphere_mesh, vertex_normals
 from surfrec_edu.foundations.normals import estimate_normals
+from surfrec_edu.scans import icp as icp_module
 from surfrec_edu.scans.range_images import RangeImage, pixel_normals
 
 from datafiles import data_file
@@ -242,40 +247,47 @@ def test_point_to_plane_needs_fewer_iterations_than_point_to_point():
 
 
 @pytest.mark.parametrize("n", [7, 4096, 10001])
-def test_steps_summed_in_blocks_solve_their_least_squares_problems(n):
-    """The loop's steps sum over blocks of rows; they must equal the direct solutions.
+def test_steps_summed_in_blocks_equal_the_shown_steps(n):
+    """The loop's fast sums give what the book's steps give, on random pairs.
 
-    Point-to-point: the best rigid motion of the pairs (the closed form, from
-    all the points at once), even far from the origin. Point-to-plane: the
-    motion ``I + [omega]_x, t`` minimising sum ((p - q) . n + omega . ((p - c)
-    x n) + t . n)^2, solved by least squares on the whole matrix.
+    Point-to-point: Kabsch of the blocked moments is the closed-form best
+    rigid motion, even far from the origin. Point-to-plane: the blocked
+    normal equations give the shown ``point_to_plane_step``; with the
+    point-to-point term, the least-squares solution of the stacked rows.
     """
-    from surfrec_edu.scans import icp as icp_module
-
     rng = np.random.default_rng(n)
     offset = np.array([1e4, -2e4, 5e3])
     p = rng.normal(size=(n, 3)) + offset
     truth = random_motion(rng, 0.3, 0.5)
     q = transform_points(truth, p - offset) + offset + 1e-3 * rng.normal(size=(n, 3))
     c = p.mean(axis=0) + 0.1
-    step = icp_module._point_to_point_step(p, q, c)
+    step = kabsch(*steps.pair_moments(p, q, c))
     closed_form = best_rigid_transform(p, q)
     assert rotation_angle(np.linalg.inv(closed_form) @ step) < 1e-9
     assert np.abs(step[:3, 3] - closed_form[:3, 3]).max() < 1e-6 * np.abs(offset).max()
 
+    p = rng.normal(size=(n, 3)) * rng.uniform(0.1, 10)
     normals = rng.normal(size=(n, 3))
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     q = p + 0.01 * rng.normal(size=(n, 3))
-    step = icp_module._point_to_plane_step(p, q, normals, c)
-    A = np.c_[np.cross(p - c, normals), normals]
-    omega_t = np.linalg.lstsq(A, -np.einsum("ij,ij->i", p - q, normals), rcond=None)[0]
-    omega = omega_t[:3]
-    angle = np.linalg.norm(omega)
-    assert rotation_angle(step) == pytest.approx(angle, rel=1e-8)
-    axis = np.array([step[2, 1] - step[1, 2], step[0, 2] - step[2, 0], step[1, 0] - step[0, 1]])
-    np.testing.assert_allclose(axis / np.linalg.norm(axis), omega / angle, atol=1e-8)
-    # the translation: the step moves c to c + t
-    np.testing.assert_allclose(step[:3, :3] @ c + step[:3, 3], c + omega_t[3:], atol=1e-9)
+    c = p.mean(axis=0)
+    shown = point_to_plane_step(p, q, normals, c)
+    M, rhs = steps.plane_system(p, q, normals, c)
+    fast = icp_module._motion_from_twist(np.linalg.solve(M, rhs), c)
+    np.testing.assert_allclose(fast, shown, atol=1e-9)
+    # with the point-to-point term: rows [-[p - c]_x, I] for q - p, weighted
+    w = 0.3
+    M, rhs = steps.plane_system(p, q, normals, c, w)
+    d = q - p
+    rows = [np.c_[np.cross(p - c, normals), normals]]
+    right = [np.einsum("ij,ij->i", d, normals)]
+    for axis in range(3):
+        e = np.zeros(3)
+        e[axis] = 1.0
+        rows.append(np.sqrt(w) * np.c_[np.cross(p - c, e), np.tile(e, (n, 1))])
+        right.append(np.sqrt(w) * d[:, axis])
+    x = np.linalg.lstsq(np.vstack(rows), np.concatenate(right), rcond=None)[0]
+    np.testing.assert_allclose(np.linalg.solve(M, rhs), x, atol=1e-9)
 
 
 def test_icp_history_is_consistent():
@@ -298,21 +310,23 @@ def test_icp_init_is_used_and_identity_fixed_point():
     target = rng.normal(size=(500, 3))
     result = icp(target, target)
     np.testing.assert_allclose(result.transform, np.eye(4), atol=1e-12)
-    assert result.converged and result.rmse == 0.0 and result.iterations == 1
+    assert result.converged and result.rmse == 0.0 and result.iterations <= 3
     truth = random_motion(rng, 2.5, 3.0)     # far outside any basin of convergence
     started = icp(transform_points(np.linalg.inv(truth), target), target, init=truth)
     np.testing.assert_allclose(started.transform, truth, atol=1e-10)
 
 
-def test_icp_trim_rejects_outliers():
+def test_icp_trim_and_the_default_reject_outliers():
     rng = np.random.default_rng(9)
     target = rng.normal(size=(1000, 3))
     truth = random_motion(rng, 0.1, 0.05)
     source = transform_points(np.linalg.inv(truth), target)
     source = np.r_[source, rng.uniform(5, 6, size=(50, 3))]           # 50 far outliers
-    plain = icp(source, target, max_iterations=200)
-    trimmed = icp(source, target, trim=0.9, max_iterations=200)
+    plain = besl_mckay(source, target, max_iterations=200)
+    trimmed = icp(source, target, trim=0.9, max_distance=np.inf, max_iterations=200)
+    default = icp(source, target)
     assert motion_error(trimmed.transform, truth)[0] < 1e-8
+    assert motion_error(default.transform, truth)[0] < 1e-8 and default.converged
     assert motion_error(plain.transform, truth)[0] > 1e-4
 
 
@@ -321,6 +335,7 @@ def test_icp_stops_without_pairs():
     target = rng.normal(size=(100, 3))
     result = icp(target + 100.0, target, max_distance=1.0)
     assert not result.converged and result.history["pairs"][-1] == 0 and np.isnan(result.rmse)
+    assert result.reason == "too_few_pairs"
     np.testing.assert_array_equal(result.transform, np.eye(4))
 
 
@@ -396,8 +411,8 @@ def test_reject_boundary_on_range_image_drops_boundary_pairs():
     truth = np.linalg.inv(bun000.pose) @ bun045.pose
     source = bun045.valid_points()
     target = RangeImage(bun000.points, name="bun000")
-    kept = icp(source, target, truth, max_distance=0.002, max_iterations=1)
-    rejected = icp(source, target, truth, max_distance=0.002, max_iterations=1, reject_boundary=True)
+    kept = icp(source, target, truth, max_distance=0.002, max_iterations=1, reject_boundary=False)
+    rejected = icp(source, target, truth, max_distance=0.002, max_iterations=1)   # by default
     assert rejected.history["pairs"][0] < kept.history["pairs"][0]
 
 
@@ -460,7 +475,7 @@ def test_reject_boundary_on_a_mesh_target():
                       for i in range(4) for j in range(4)])
     faces = np.r_[quads[:, [0, 1, 3]], quads[:, [0, 3, 2]]]
     source = vertices + [0.1, 0.1, 0.05]
-    kept = icp(source, (vertices, faces), max_iterations=1, max_distance=0.5)
+    kept = icp(source, (vertices, faces), max_iterations=1, max_distance=0.5, reject_boundary=False)
     rejected = icp(source, (vertices, faces), max_iterations=1, max_distance=0.5, reject_boundary=True)
     assert kept.history["pairs"][0] == 25
     assert rejected.history["pairs"][0] == 9          # the interior 3 x 3 vertices
@@ -505,3 +520,141 @@ def test_point_to_plane_takes_a_mesh_targets_vertex_normals():
     given = icp(source, vertices, method="point_to_plane", max_iterations=1,
                 target_normals=vertex_normals(vertices, faces))
     np.testing.assert_allclose(own.transform, given.transform, atol=1e-12)
+
+
+# ---------------------------------------------------------------------------
+# The defaults on generated families: partial views of smooth surfaces
+
+
+SURFACES = {
+    "double torus": lambda: datasets.warped(datasets.double_torus(), amplitude=0.1, seed=1),
+    "blob": lambda: datasets.blob(seed=2),
+    "torus": lambda: datasets.warped(datasets.torus(), amplitude=0.1, seed=3),
+}
+_SAMPLES = {}
+
+
+def sample_of(name, n=1500):
+    """One even sample of a generated surface (cached: sampling is the slow part)."""
+    if name not in _SAMPLES:
+        _SAMPLES[name] = SURFACES[name]().sample(n, seed=0)[0]
+    return _SAMPLES[name]
+
+
+def partial_views(points, rng):
+    """Two views cut by a random plane; each at least half inside their overlap.
+
+    View A keeps the points below the (1/2 + f) quantile along a random
+    direction, view B those above the (1/2 - f) quantile, f in [0.18, 0.3]:
+    the overlap is 2f of the points, at least half of each view.
+    """
+    direction = rng.normal(size=3)
+    x = points @ (direction / np.linalg.norm(direction))
+    f = rng.uniform(0.18, 0.3)
+    a, b = x < np.quantile(x, 0.5 + f), x > np.quantile(x, 0.5 - f)
+    overlap = a & b
+    assert overlap.sum() >= 0.5 * max(a.sum(), b.sum())
+    return points[a], points[b], int(overlap.sum())
+
+
+def family(seeds):
+    """(surface, seed, target view, moved source view, truth, size, overlap) cases."""
+    for name in SURFACES:
+        points = sample_of(name)
+        size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+        for seed in seeds:
+            rng = np.random.default_rng(seed)
+            target, source, overlap = partial_views(points, rng)
+            motion = datasets.random_rigid_motion(max_angle=20, max_translation=0.15,
+                                                  scale=size, seed=rng)
+            yield name, seed, target, transform_points(motion, source), \
+                np.linalg.inv(motion), size, overlap
+
+
+@pytest.mark.parametrize("method", ["point_to_point", "point_to_plane"])
+def test_default_icp_registers_random_partial_views_exactly(method):
+    for name, seed, target, source, truth, size, overlap in family(range(3)):
+        result = icp(source, target, method=method)
+        angle, shift = motion_error(result.transform, truth)
+        where = f"{name}, seed {seed}: {angle:.1e} rad after {result.iterations} ({result.reason})"
+        assert angle <= 1e-6 and shift <= 1e-6 * size, where
+        assert result.converged and result.reason in ("converged", "cycle"), where
+        assert result.iterations < 100, where
+        # only the overlap's twins are left at the end, and all of them
+        assert result.history["pairs"][-1] <= overlap and result.rmse < 1e-9 * size, where
+        assert result.history["pairs"][-1] >= 0.9 * overlap, where
+
+
+def test_besl_mckay_exact_on_full_views_and_off_on_partial_ones():
+    worst_full, best_partial = 0.0, np.inf
+    for name, seed, target, source, truth, size, _ in family([7]):
+        # the same points moved: every pair has a twin, and plain ICP finds it
+        moved = transform_points(np.linalg.inv(truth), target)
+        full = besl_mckay(moved, target)
+        assert full.converged and full.reason == "converged"
+        assert np.all(np.diff(full.history["rmse"]) <= 1e-12)         # monotone
+        worst_full = max(worst_full, motion_error(full.transform, truth)[0])
+        # partial views: the pairs outside the overlap hold it off the answer
+        partial = besl_mckay(source, target, max_iterations=200)
+        assert np.all(np.diff(partial.history["rmse"]) <= 1e-12)
+        best_partial = min(best_partial, motion_error(partial.transform, truth)[0])
+        fixed = icp(source, target)
+        assert motion_error(fixed.transform, truth)[0] <= 1e-6
+    assert worst_full <= 1e-6 and best_partial > 1e-3
+
+
+def test_default_schedule_comes_from_the_targets_extent_and_spacing():
+    rng = np.random.default_rng(21)
+    for name, seed, target, source, truth, size, _ in family([11]):
+        scale = 10.0 ** rng.uniform(-3, 3)           # any unit: the same registration
+        result = icp(source * scale, target * scale, method="point_to_plane")
+        diagonal = np.linalg.norm(target.max(axis=0) - target.min(axis=0)) * scale
+        spacing = np.median(cKDTree(target).query(target, k=2)[0][:, 1]) * scale
+        assert result.schedule[0] == pytest.approx(0.25 * diagonal)
+        assert result.schedule[1] == pytest.approx(2 * spacing, rel=0.05)
+        assert result.history["max_distance"][0] == result.schedule[0]
+        assert result.history["max_distance"][-1] == result.schedule[1]
+        assert np.all(np.diff(result.history["max_distance"]) <= 0)
+        assert motion_error(result.transform, truth)[0] <= 1e-6
+
+
+def test_a_return_to_an_earlier_state_is_a_cycle():
+    rng = np.random.default_rng(22)
+    a, b, c = (random_motion(rng, 0.3, 1.0) for _ in range(3))
+    centre = np.zeros(3)
+    assert steps.returned([a, b, a], centre, 1e-9, 1.0)           # period 2
+    assert steps.returned([a, b, c, a], centre, 1e-9, 1.0)        # period 3
+    assert not steps.returned([a, b, c], centre, 1e-9, 1.0)
+    nudge = random_motion(rng, 1e-7, 0.0)
+    assert not steps.returned([a, b, nudge @ a], centre, 1e-9, 1.0)
+    # the remaining way of geometrically shrinking steps
+    assert steps.settled(1e-3, 2e-3, 2.1e-3) and not steps.settled(1e-3, 1.01e-3, 1e-2)
+
+
+def test_icp_stops_as_soon_as_it_stops_moving():
+    # a state cycle or a tiny step ends the loop; it never runs to the cap for nothing
+    for name, seed, target, source, truth, size, _ in family([5]):
+        for method in ("point_to_point", "point_to_plane"):
+            result = icp(source, target, method=method, tolerance=1e-15)
+            assert result.converged and result.iterations < 100
+            h = result.history
+            if result.reason == "cycle":
+                T = h["transform"]
+                assert any(rotation_angle(np.linalg.inv(T[-k]) @ T[-1]) < 1e-15
+                           for k in range(3, min(6, len(T) + 1)))
+
+
+def test_default_point_to_plane_registers_bun045_onto_bun000():
+    _, bun000, bun045 = _bunny_pair()
+    truth = np.linalg.inv(bun000.pose) @ bun045.pose
+    source = bun045.valid_points()
+    target = RangeImage(bun000.points, name="bun000")
+    centre = transform_points(truth, source).mean(axis=0)
+    rng = np.random.default_rng(23)
+    perturb = random_motion(rng, np.radians(10), 0.0)
+    direction = rng.normal(size=3)
+    perturb[:3, 3] = centre - perturb[:3, :3] @ centre + 0.01 * direction / np.linalg.norm(direction)
+    result = icp(source, target, perturb @ truth, method="point_to_plane")
+    angle, shift = motion_error(result.transform, truth)
+    assert result.converged and np.degrees(angle) <= 0.1 and shift < 0.5e-3
+    assert result.iterations < 100
