@@ -10,7 +10,6 @@ on random inputs.
 from typing import NamedTuple
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .._validation import as_faces, as_number, as_points
 from ..foundations.mesh import boundary_edges, vertex_normals
@@ -356,7 +355,3 @@ def coarse_subset(src, fraction, min_pairs, seed, shrinking):
 def rms_radius(points):
     """RMS distance of points from their centroid (a step of angle a moves one by about a * it)."""
     return float(np.sqrt(np.mean(np.sum((points - points.mean(axis=0)) ** 2, axis=1))))
-
-
-def build_tree(points):
-    return cKDTree(points)
