@@ -41,6 +41,11 @@ POINT_WEIGHT = 1e-3
 # term holds it.
 COARSE_POINT_WEIGHT = 0.1
 
+# The source fraction of the coarse iterations with the default schedule:
+# (spacing / final threshold)^2, so that the subset's own spacing is about
+# the final threshold, below every coarse threshold.
+COARSE_FRACTION = 0.25
+
 # Points of the target whose nearest-neighbour distance sets the spacing.
 SPACING_SAMPLE = 2000
 

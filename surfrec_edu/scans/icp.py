@@ -378,6 +378,8 @@ def _prepare(source, target, method, options):
         normals = steps.TargetNormals(tgt, tree, surface, k, workers)
     start, stop = steps.distance_schedule(options["max_distance"], tgt, tree)
     fraction = steps.check_fraction(options["coarse_sample"], "coarse_sample")
+    if fraction is None and options["max_distance"] is None:
+        fraction = steps.COARSE_FRACTION
     coarse = steps.coarse_subset(src, fraction, min_pairs, options["seed"], start > stop)
     size = float(np.linalg.norm(tgt.max(axis=0) - tgt.min(axis=0))) or 1.0
     return _Problem(method, src, coarse, tgt, tree, boundary if reject else None, normals,
@@ -537,7 +539,10 @@ def icp(source, target, init=None, *, method="point_to_point", max_iterations=10
     coarse_sample : float, optional
         While the threshold shrinks, use only this fraction in ``(0, 1]`` of
         the source points, a fixed random subset (Rusinkiewicz and Levoy
-        2001); every point at the final threshold. All points by default.
+        2001); every point at the final threshold. With the default schedule
+        a quarter by default, ``(spacing / final threshold)^2``: the subset's
+        spacing is then about the final threshold, below every coarse one.
+        Otherwise all points (also with ``coarse_sample=1``).
     seed : int, optional
         Seed of that subset.
     workers : int, optional

@@ -224,7 +224,7 @@ def test_coarse_sample_reaches_the_same_registration():
     truth = random_motion(np.random.default_rng(16), np.radians(15), 0.05 * size)
     moved = transform_points(truth, source)
     schedule = (0.5 * size, 0.3 * spacing)
-    full = icp(moved, target, method="point_to_plane", max_distance=schedule)
+    full = icp(moved, target, method="point_to_plane", max_distance=schedule, coarse_sample=1)
     sampled = icp(moved, target, method="point_to_plane", max_distance=schedule, coarse_sample=0.2)
     assert sampled.converged and motion_error(sampled.transform, np.linalg.inv(truth))[0] <= 1e-6
     np.testing.assert_allclose(sampled.transform, full.transform, atol=1e-9)
@@ -392,7 +392,7 @@ def test_point_to_plane_registers_bun045_onto_bun000():
     target = RangeImage(bun000.points, name="bun000")       # bun000 in its own frame
     centre = transform_points(truth, source).mean(axis=0)
     rng = np.random.default_rng(12)
-    for _ in range(3):
+    for _ in range(1):          # (the defaults from another start: test_default_point_to_plane_...)
         # perturb bun.conf by 10 degrees about the overlap's centre and 1 cm
         perturb = random_motion(rng, np.radians(10), 0.0)
         direction = rng.normal(size=3)
