@@ -13,9 +13,10 @@ Floor (issue #5): the whole call takes at most
 
 all measured in this run: the floor is what any ICP needs (one tree over the
 target, one query of the source per iteration), so ``ratio_to_floor`` says
-how much the rest costs. The replay uses the transform and
-``distance_upper_bound`` of each iteration (``history``), ``workers=1`` as
-in ``icp``. ``time_split`` says where the time goes: tree build, the
+how much the rest costs. The replay uses the points (the coarse
+iterations query a fixed random quarter of the source), the transform and
+the ``distance_upper_bound`` of each iteration (``history``), ``workers=1``
+as in ``icp``. ``time_split`` says where the time goes: tree build, the
 replayed queries, the target's normals (``pixel_normals``, timed alone) and
 the rest (pair rejection, the sums and the 6x6 solves).
 
@@ -39,6 +40,7 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from surfrec_edu import datasets
+from surfrec_edu.scans import _icp_steps as steps
 from surfrec_edu.scans.icp import icp, rotation_angle, transform_points
 from surfrec_edu.scans.range_images import RangeImage, pixel_normals
 
@@ -86,7 +88,10 @@ def main():
         return np.einsum("ij,kj->ik", points, T[:3, :3]) + T[:3, 3]
 
     result = run()  # warm-up; the queries it made, replayed for the floor
-    replay = [(moved_by(T, source), bound * 1.0000001)
+    # the coarse iterations query icp's fixed random quarter of the source
+    stop = result.schedule[1]
+    subset = steps.coarse_subset(source, steps.COARSE_FRACTION, 6, 0, result.schedule[0] > stop)
+    replay = [(moved_by(T, source if bound <= stop or subset is None else subset), bound * 1.0000001)
               for T, bound in zip(result.history["transform"], result.history["max_distance"])]
 
     def replay_queries():
