@@ -767,8 +767,10 @@ def refine_multiview(scans, poses=None, *, rounds=3, method="point_to_plane", ma
             raise ValueError(f"poses must have one entry per scan: {len(poses)} != {len(local)}")
     options = dict(options, method=method, max_distance=max_distance, tolerance=tolerance)
     normals = _scan_normals(local, options)
-    history = np.full((int(rounds), len(local)), np.nan)
-    for r in range(int(rounds)):
+    rounds = as_integer(rounds, "rounds", minimum=1)
+    fixed = as_integer(fixed, "fixed", minimum=0, maximum=len(local) - 1)
+    history = np.full((rounds, len(local)), np.nan)
+    for r in range(rounds):
         for i in range(len(local)):
             if i == fixed:
                 continue
