@@ -38,7 +38,8 @@ from scipy.spatial import cKDTree
 
 from ..scans import marching_cubes as _mc
 from ..foundations import normals as _normals
-from .._validation import as_points
+from ._grid import band_voxels
+from .._validation import as_integer, as_points, as_positive
 
 __all__ = [
     "TangentPlanes",
@@ -74,25 +75,6 @@ class Grid(NamedTuple):
 
 
 # --------------------------------------------------------------------------- input checks
-
-
-def _check_int(value, name, minimum):
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
-    if value < minimum:
-        raise ValueError(f"{name} must be at least {minimum}, got {value}")
-    return int(value)
-
-
-def _check_positive(value, name):
-    if value is None:
-        return None
-    if isinstance(value, (bool, np.bool_)) or not np.isscalar(value):
-        raise TypeError(f"{name} must be a positive number, got {value!r}")
-    value = float(value)
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a positive finite number, got {value}")
-    return value
 
 
 def _check_points(points, *, dim=(2, 3), name="points"):
@@ -183,7 +165,7 @@ def tangent_planes(points, normals=None, *, k=12, center="centroid"):
     True
     """
     points = _check_points(points)
-    k = _check_int(k, "k", 3)
+    k = as_integer(k, "k", minimum=3)
     if center not in ("centroid", "sample"):
         raise ValueError(
             f"center must be 'centroid' or 'sample', got {center!r}")
@@ -271,9 +253,9 @@ def signed_distance(query, points, normals=None, *, k=12, center="centroid", rad
     """
     points = _check_points(points)
     query = _check_points(query, dim=points.shape[1], name="query")
-    radius = _check_positive(radius, "radius")
+    radius = as_positive(radius, "radius", allow_none=True)
     if max_distance is not None and not max_distance == np.inf:
-        max_distance = _check_positive(max_distance, "max_distance")
+        max_distance = as_positive(max_distance, "max_distance", allow_none=True)
     planes = tangent_planes(points, normals, k=k, center=center)
     if radius is None:
         radius = 2.0 * sample_spacing(points) if len(points) > 1 else np.inf
@@ -316,7 +298,7 @@ def grid_box(points, resolution, *, margin=0.1):
     ((11, 11, 6), 0.1)
     """
     points = as_points(points, dim=3)
-    resolution = _check_int(resolution, "resolution", 4)
+    resolution = as_integer(resolution, "resolution", minimum=4)
     if not (np.isscalar(margin) and margin >= 0):
         raise ValueError(f"margin must be a non-negative number, got {margin!r}")
     low, high = points.min(axis=0), points.max(axis=0)
@@ -328,19 +310,6 @@ def grid_box(points, resolution, *, margin=0.1):
     shape = np.maximum(np.ceil((high - low) / step - 1e-9).astype(int) + 1, 2)
     origin = 0.5 * (low + high) - 0.5 * step * (shape - 1)
     return tuple(int(s) for s in shape), np.full(3, step), origin
-
-
-def _band_voxels(points, shape, spacing, origin, band):
-    """Flat indices of the voxels within ``band`` (about) of some sample."""
-    occupied = np.zeros(shape, dtype=bool)
-    cells = np.rint((points - origin) / spacing).astype(np.int64)
-    cells = np.clip(cells, 0, np.array(shape) - 1)
-    occupied[tuple(cells.T)] = True
-    # Distance (in voxels) to the nearest occupied voxel; a sample is within
-    # half a voxel diagonal of its voxel, so widen the band by that much.
-    distance = ndimage.distance_transform_edt(~occupied)
-    limit = band / spacing[0] + 0.5 * np.sqrt(3.0)
-    return np.flatnonzero(distance.ravel() <= limit)
 
 
 def signed_distance_grid(points, normals=None, *, resolution=64, k=12,
@@ -387,16 +356,16 @@ def signed_distance_grid(points, normals=None, *, resolution=64, k=12,
     True
     """
     points = _check_points(points, dim=3)
-    resolution = _check_int(resolution, "resolution", 4)
-    radius = _check_positive(radius, "radius")
-    band = _check_positive(band, "band")
+    resolution = as_integer(resolution, "resolution", minimum=4)
+    radius = as_positive(radius, "radius", allow_none=True)
+    band = as_positive(band, "band", allow_none=True)
     planes = tangent_planes(points, normals, k=k, center=center)
     shape, spacing, origin = grid_box(points, resolution, margin=margin)
     if radius is None:
         radius = 2.0 * sample_spacing(points)
     if band is None:
         band = np.sqrt(3.0) * spacing[0] + radius
-    voxels = _band_voxels(points, shape, spacing, origin, band)
+    voxels = band_voxels(points, shape, spacing, origin, band)
     index = np.stack(np.unravel_index(voxels, shape), axis=1)
     values = np.full(int(np.prod(shape)), np.nan)
     # the band is the cut-off far from the data: no second one

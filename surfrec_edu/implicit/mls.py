@@ -56,7 +56,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import hoppe as _hoppe
-from .._validation import as_points
+from ._grid import band_voxels
+from .._validation import as_integer, as_points, as_positive
 
 __all__ = [
     "default_bandwidth",
@@ -107,7 +108,7 @@ def default_bandwidth(points, factor=2.0):
 def _check_h(h, points):
     if h is None:
         return default_bandwidth(points)
-    return _hoppe._check_positive(h, "h")
+    return as_positive(h, "h")
 
 
 def _neighbours(tree, query, h, cutoff, count):
@@ -146,7 +147,7 @@ def weights(query, points, h, *, cutoff=3.0):
     """
     points = as_points(points)
     query = as_points(query, dim=points.shape[1], name="query")
-    h = _hoppe._check_positive(h, "h")
+    h = as_positive(h, "h")
     d2 = ((query[:, None, :] - points[None, :, :]) ** 2).sum(-1)
     return np.where(d2 <= (cutoff * h) ** 2, np.exp(-d2 / h**2), 0.0)
 
@@ -232,7 +233,7 @@ def implicit(query, points, normals=None, *, h=None, cutoff=3.0, k=12):
     points, normals = _prepare(points, normals, k)
     query = as_points(query, dim=points.shape[1], name="query")
     h = _check_h(h, points)
-    cutoff = _hoppe._check_positive(cutoff, "cutoff")
+    cutoff = as_positive(cutoff, "cutoff")
     return _evaluate(query, points, normals, h, cutoff)[0]
 
 
@@ -256,7 +257,7 @@ def average_normal(query, points, normals=None, *, h=None, cutoff=3.0, k=12):
     points, normals = _prepare(points, normals, k)
     query = as_points(query, dim=points.shape[1], name="query")
     h = _check_h(h, points)
-    cutoff = _hoppe._check_positive(cutoff, "cutoff")
+    cutoff = as_positive(cutoff, "cutoff")
     return _evaluate(query, points, normals, h, cutoff)[1]
 
 
@@ -303,8 +304,8 @@ def project(query, points, normals=None, *, h=None, cutoff=3.0, k=12,
     points, normals = _prepare(points, normals, k)
     x = as_points(query, dim=points.shape[1], name="query").copy()
     h = _check_h(h, points)
-    cutoff = _hoppe._check_positive(cutoff, "cutoff")
-    iterations = _hoppe._check_int(iterations, "iterations", 1)
+    cutoff = as_positive(cutoff, "cutoff")
+    iterations = as_integer(iterations, "iterations", minimum=1)
     tree = cKDTree(points)
     steps = np.zeros(len(x), dtype=np.int64)
     active = np.arange(len(x))
@@ -358,16 +359,16 @@ def implicit_grid(points, normals=None, *, resolution=64, h=None, cutoff=3.0,
     True
     """
     points = as_points(points, dim=3)
-    resolution = _hoppe._check_int(resolution, "resolution", 4)
+    resolution = as_integer(resolution, "resolution", minimum=4)
     points, normals = _prepare(points, normals, k)
     h = _check_h(h, points)
-    cutoff = _hoppe._check_positive(cutoff, "cutoff")
-    band = _hoppe._check_positive(band, "band")
+    cutoff = as_positive(cutoff, "cutoff")
+    band = as_positive(band, "band", allow_none=True)
     shape, spacing, origin = _hoppe.grid_box(points, resolution,
                                              margin=margin)
     if band is None:
         band = min(np.sqrt(3.0) * spacing[0] + h, cutoff * h)
-    voxels = _hoppe._band_voxels(points, shape, spacing, origin, band)
+    voxels = band_voxels(points, shape, spacing, origin, band)
     index = np.stack(np.unravel_index(voxels, shape), axis=1)
     values = np.full(int(np.prod(shape)), np.nan)
     values[voxels] = _evaluate(origin + spacing * index, points, normals, h,

@@ -45,7 +45,8 @@ from typing import NamedTuple
 import numpy as np
 import scipy.fft
 
-from .._validation import as_points
+from ._grid import points_and_normals
+from .._validation import as_integer, as_number, as_points
 from ..scans.marching_cubes import isosurface
 
 __all__ = [
@@ -91,31 +92,6 @@ class IndicatorGrid(NamedTuple):
 # --------------------------------------------------------------------------- checks
 
 
-def _check_resolution(resolution):
-    if isinstance(resolution, (bool, np.bool_)) or not isinstance(resolution, (int, np.integer)):
-        raise TypeError(f"resolution must be an integer, got {type(resolution).__name__}")
-    if resolution < MIN_RESOLUTION:
-        raise ValueError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")
-    return int(resolution)
-
-
-def _check_nonnegative(value, name):
-    value = float(value)
-    if not np.isfinite(value) or value < 0:
-        raise ValueError(f"{name} must be a finite number >= 0, got {value}")
-    return value
-
-
-def _points_and_normals(points, normals, k):
-    """Points and unit normals, estimated (and oriented) when not given."""
-    from ..foundations.normals import estimate_oriented_normals, unit_normals
-
-    points = as_points(points, dim=3, min_points=4)
-    if normals is None:
-        return points, estimate_oriented_normals(points, k)
-    return points, unit_normals(normals, len(points))
-
-
 # --------------------------------------------------------------------------- the grid
 
 
@@ -156,8 +132,8 @@ def poisson_grid(points, resolution, *, padding=0.1):
     (0.125, (15, 15, 9))
     """
     points = as_points(points, dim=3, min_points=1)
-    resolution = _check_resolution(resolution)
-    padding = _check_nonnegative(padding, "padding")
+    resolution = as_integer(resolution, "resolution", minimum=MIN_RESOLUTION)
+    padding = as_number(padding, "padding", low=0)
     lower, upper = points.min(axis=0), points.max(axis=0)
     size = float((upper - lower).max())
     if size <= 0:
@@ -425,9 +401,9 @@ def indicator_function(points, normals=None, resolution=64, *,
     >>> bool(0.8 < centre[0] < 1.2)
     True
     """
-    points, normals = _points_and_normals(points, normals, k)
-    resolution = _check_resolution(resolution)
-    smoothing = _check_nonnegative(smoothing, "smoothing")
+    points, normals = points_and_normals(points, normals, k)
+    resolution = as_integer(resolution, "resolution", minimum=MIN_RESOLUTION)
+    smoothing = as_number(smoothing, "smoothing", low=0)
     grid = poisson_grid(points, resolution, padding=padding)
     origin, spacing, shape = grid
     if density_weighting:

@@ -39,12 +39,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-import scipy.ndimage
 import scipy.sparse
 import scipy.sparse.linalg
 from scipy.spatial import cKDTree
 
-from .._validation import as_points
+from ._grid import points_and_normals
+from .poisson import poisson_grid
+from .._validation import as_integer, as_points, as_positive
 from ..scans.marching_cubes import isosurface
 
 __all__ = [
@@ -110,13 +111,6 @@ def _pairwise(a, b):
 
 
 # --------------------------------------------------------------------------- constraints
-
-
-def _check_points_normals(points, normals, k):
-    # the same checks and normal estimation as Poisson reconstruction
-    from .poisson import _points_and_normals
-
-    return _points_and_normals(points, normals, k)
 
 
 def mean_spacing(points):
@@ -195,6 +189,11 @@ class RBFModel:
         The largest ``|f - value|`` over all the constraints.
     iterations : int
         Conjugate gradient iterations (Wendland; 0 for a direct solve).
+    points, normals : ndarray, shape (n, 3)
+        The samples and unit normals the constraints were built from.
+    epsilon : float
+        The off-surface offset: ``f`` is fitted between ``-epsilon`` and
+        ``+epsilon`` of the samples' tangent planes.
     """
 
     kernel: str
@@ -204,6 +203,9 @@ class RBFModel:
     support: float | None
     residual: float = np.nan
     iterations: int = 0
+    points: np.ndarray | None = None
+    normals: np.ndarray | None = None
+    epsilon: float = np.nan
 
     def __call__(self, x):
         """Evaluate ``f`` at points of shape ``(..., 3)``; returns shape ``(...)``."""
@@ -334,12 +336,12 @@ def fit(points, normals=None, *, kernel="wendland", epsilon=None, support=None,
     """
     if kernel not in KERNELS:
         raise ValueError(f"kernel must be one of {KERNELS}, got {kernel!r}")
-    points, normals = _check_points_normals(points, normals, k)
+    points, normals = points_and_normals(points, normals, k)
     spacing = mean_spacing(points)
-    epsilon = spacing if epsilon is None else _positive(epsilon, "epsilon")
+    epsilon = spacing if epsilon is None else as_positive(epsilon, "epsilon")
     centres, values = offset_constraints(points, normals, epsilon)
     if kernel == "wendland":
-        support = 3.0 * spacing if support is None else _positive(support, "support")
+        support = 3.0 * spacing if support is None else as_positive(support, "support")
         weights, poly, steps = _fit_wendland(centres, values, support, tolerance)
         model = RBFModel(kernel, centres, weights, poly, support, iterations=steps)
     else:
@@ -347,9 +349,10 @@ def fit(points, normals=None, *, kernel="wendland", epsilon=None, support=None,
             weights, poly = _fit_triharmonic(centres, values)
             model = RBFModel(kernel, centres, weights, poly, None)
         else:
-            limit = int(_positive(max_centres, "max_centres"))
+            limit = as_integer(max_centres, "max_centres", minimum=1)
             tol = 0.1 * epsilon if greedy_tolerance is None else greedy_tolerance
             model = _greedy(centres, values, limit, tol, seed)
+    model.points, model.normals, model.epsilon = points, normals, epsilon
     model.residual = float(np.abs(model(centres) - values).max())
     return model
 
@@ -374,36 +377,20 @@ def _greedy(centres, values, limit, tolerance, seed):
         chosen[worst] = True
 
 
-def _positive(value, name):
-    value = float(value)
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a positive number, got {value}")
-    return value
-
-
 # --------------------------------------------------------------------------- on a grid
 
 
-def _check_resolution(resolution):
-    if isinstance(resolution, (bool, np.bool_)) or not isinstance(resolution, (int, np.integer)):
-        raise TypeError(f"resolution must be an integer, got {type(resolution).__name__}")
-    if resolution < MIN_RESOLUTION:
-        raise ValueError(f"resolution must be at least {MIN_RESOLUTION}, got {resolution}")
-    return int(resolution)
-
-
-def function_on_grid(model, points, resolution=64, *, padding=0.1, band=3.0):
+def function_on_grid(model, points, resolution=64, *, padding=0.1):
     """Sample a fitted ``f`` on a grid of cubic cells around the samples.
 
-    ``f`` is evaluated exactly in a narrow band, at the nodes within
-    ``band`` cells of a sample, or twice the largest nearest-neighbour gap
-    if that is more (and, for Wendland, within the support of a centre);
-    only cells there can meet the surface. Elsewhere only the sign
-    matters: each connected region of the remaining nodes gets the sign of
-    the band values along its border, scaled to the largest ``|f|`` (a
-    flood fill, like the space carving of volumetric merging). This also
-    gives the Wendland function, which is exactly 0 far from the samples, a
-    sign there.
+    ``f`` is known only between its constraints: at the nodes within
+    ``epsilon`` of the tangent plane of their nearest sample (and, for
+    Wendland, within the support of that sample). Beyond the off-surface
+    points ``f`` is extrapolated: the compactly supported one decays to 0
+    with a sign that is noise, the global one may turn, and either makes
+    zero sets that are not the surface. Those nodes get the signed
+    distance to that tangent plane instead (Hoppe's function), which is
+    reliable there and meets ``f`` at about ``+-epsilon``.
 
     Parameters
     ----------
@@ -414,8 +401,6 @@ def function_on_grid(model, points, resolution=64, *, padding=0.1, band=3.0):
         Cells along the longest side of the bounding box (at least 4).
     padding : float, optional
         Empty space on every side, as a fraction of the longest side.
-    band : float, optional
-        Half-width of the evaluated band, in cells (at least 2).
 
     Returns
     -------
@@ -425,41 +410,26 @@ def function_on_grid(model, points, resolution=64, *, padding=0.1, band=3.0):
 
     Raises
     ------
-    ValueError
-        If the resolution is below 4 or ``band < 2``.
+    TypeError, ValueError
+        If the resolution is not an integer of at least 4.
     """
-    from .poisson import poisson_grid
-
-    resolution = _check_resolution(resolution)
-    if not band >= 2:
-        raise ValueError(f"band must be at least 2 cells, got {band}")
+    resolution = as_integer(resolution, "resolution", minimum=MIN_RESOLUTION)
     points = as_points(points, dim=3)
     origin, spacing, shape = poisson_grid(points, resolution, padding=padding)
     axes = [origin[a] + spacing * np.arange(shape[a]) for a in range(3)]
-    nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-    tree = cKDTree(points)
-    gaps = tree.query(points, k=2)[0][:, 1]
-    # the surface may pass anywhere between neighbouring samples
-    radius = max(band * spacing, 2.0 * gaps.max())
-    near, _ = tree.query(nodes.reshape(-1, 3), distance_upper_bound=radius)
-    covered = np.isfinite(near).reshape(shape)
+    nodes = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    distance, nearest = cKDTree(model.points).query(nodes)
+    volume = np.einsum("ij,ij->i", nodes - model.points[nearest],
+                       model.normals[nearest])
+    known = np.abs(volume) <= model.epsilon       # between the constraints
     if model.kernel == "wendland":
-        covered &= model.supported(nodes)
-    volume = np.zeros(shape)
-    volume[covered] = model(nodes[covered])
-    labels, count = scipy.ndimage.label(~covered)
-    ring = scipy.ndimage.binary_dilation(~covered) & covered
-    scale = np.abs(volume[covered]).max() if covered.any() else 1.0
-    # each region: the sum of the band values next to it decides its sign
-    region = scipy.ndimage.grey_dilation(labels, size=3)
-    sums = np.bincount(region[ring], volume[ring], minlength=count + 1)
-    sign = np.where(sums >= 0, 1.0, -1.0)
-    volume[~covered] = scale * sign[labels[~covered]]
-    return volume, origin, spacing
+        known &= distance <= model.support
+    volume[known] = model(nodes[known])
+    return volume.reshape(shape), origin, spacing
 
 
 def reconstruct(points, normals=None, resolution=64, *, kernel="wendland",
-                padding=0.1, band=3.0, **options):
+                padding=0.1, **options):
     """RBF surface reconstruction: the zero set of the fitted ``f``.
 
     Parameters
@@ -492,9 +462,9 @@ def reconstruct(points, normals=None, resolution=64, *, kernel="wendland",
     >>> mesh.is_closed(f), mesh.genus(f)
     (True, 1)
     """
-    resolution = _check_resolution(resolution)
+    resolution = as_integer(resolution, "resolution", minimum=MIN_RESOLUTION)
     model = fit(points, normals, kernel=kernel, **options)
     points = as_points(points, dim=3)
     volume, origin, spacing = function_on_grid(model, points, resolution,
-                                               padding=padding, band=band)
+                                               padding=padding)
     return isosurface(volume, 0.0, spacing=spacing, origin=origin)
