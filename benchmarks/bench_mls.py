@@ -72,7 +72,7 @@ def main():
         "input": f"bunny, {len(points)} points, PCA + MST normals, resolution {res}",
         "repeat": args.repeat,
         "bandwidth_mm": round(1000 * h, 3),
-        "neighbours_per_evaluation": mls._neighbour_count(tree, points, 3.0 * h),
+        "neighbours_per_evaluation": mls.neighbour_count(tree, points, 3.0 * h),
         "mls_s": round(med["mls"], 4),
         "hoppe_s": round(med["hoppe"], 4),
         "ratio_to_hoppe": round(med["mls"] / med["hoppe"], 3),

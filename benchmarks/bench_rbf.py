@@ -57,7 +57,7 @@ def main():
             fit_times.append(timed(fit)[0])
             floor_times.append(timed(floor)[0])
         model = fit()
-        A = rbf._wendland_system(model.centres, model.support)
+        A = rbf.wendland_system(model.centres, model.support)
         t_fit, t_floor = statistics.median(fit_times), statistics.median(floor_times)
         rows.append({"centres": int(len(model.centres)), "fit_s": round(t_fit, 4),
                      "floor_s": round(t_floor, 5), "ratio_to_floor": round(t_fit / t_floor, 1),

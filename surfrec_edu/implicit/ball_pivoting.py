@@ -56,6 +56,7 @@ __all__ = [
     "ball_centers",
     "first_contact",
     "pivot_edges",
+    "Pivoter",
     "ball_pivoting",
     "pivot_circle_2d",
 ]
@@ -360,7 +361,7 @@ def pivot_edges(points, normals, a, b, opposite, centers, rho, candidates):
     return np.where(found, x, -1), new_centers
 
 
-class _Pivoter:
+class Pivoter:
     """The state of one run: the mesh so far, its edges and the front.
 
     Each undirected edge ``(min, max)`` has a record ``[a, b, opposite,
@@ -598,7 +599,7 @@ def ball_pivoting(points, radii=None, normals=None, *, k=12,
         normals = _normals.unit_normals(normals, len(points))
     radii = default_radii(points) if radii is None else _as_radii(radii)
 
-    run = _Pivoter(points, normals)
+    run = Pivoter(points, normals)
     n_seeds = []
     for step, rho in enumerate(radii):
         run.neighbourhoods(rho)

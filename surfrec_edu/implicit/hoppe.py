@@ -46,6 +46,7 @@ __all__ = [
     "Grid",
     "sample_spacing",
     "tangent_planes",
+    "plane_distance",
     "signed_distance",
     "grid_box",
     "signed_distance_grid",
@@ -55,14 +56,14 @@ __all__ = [
 
 
 class TangentPlanes(NamedTuple):
-    """Hoppe's tangent planes: ``centers`` (n, d) and unit ``normals`` (n, d)."""
+    """Hoppe's tangent planes: ``centers`` (n, d), unit ``normals`` (n, d)."""
 
     centers: np.ndarray
     normals: np.ndarray
 
 
 class Grid(NamedTuple):
-    """A function sampled on a regular grid; unpacks as ``values, spacing, origin``.
+    """A function sampled on a grid; unpacks as ``values, spacing, origin``.
 
     ``values`` (nx, ny, nz) is NaN where the function is undefined,
     ``spacing`` (3,) the step along each axis, ``origin`` (3,) the position of
@@ -74,7 +75,7 @@ class Grid(NamedTuple):
     origin: np.ndarray
 
 
-# --------------------------------------------------------------------------- input checks
+# ------------------------------------------------------------ input checks
 
 
 def _check_points(points, *, dim=(2, 3), name="points"):
@@ -85,11 +86,12 @@ def _check_points(points, *, dim=(2, 3), name="points"):
 def _estimate_oriented_normals(points, k):
     """PCA normals oriented by minimum spanning tree propagation (3D only)."""
     if points.shape[1] != 3:
-        raise ValueError("normals can be estimated for 3D points only; pass normals for 2D data")
+        raise ValueError("normals can be estimated for 3D points only; "
+                         "pass normals for 2D data")
     return _normals.estimate_oriented_normals(points, k)
 
 
-# --------------------------------------------------------------------------- building blocks
+# --------------------------------------------------------- building blocks
 
 
 def sample_spacing(points):
@@ -172,7 +174,8 @@ def tangent_planes(points, normals=None, *, k=12, center="centroid"):
     if normals is None:
         normals = _estimate_oriented_normals(points, k)
     else:
-        normals = _normals.unit_normals(normals, len(points), dim=points.shape[1])
+        normals = _normals.unit_normals(normals, len(points),
+                                        dim=points.shape[1])
     if center == "sample" or len(points) == 1:
         return TangentPlanes(points.copy(), normals)
     k = min(k, len(points))
@@ -180,7 +183,7 @@ def tangent_planes(points, normals=None, *, k=12, center="centroid"):
     return TangentPlanes(points[neighbours].mean(axis=1), normals)
 
 
-def _evaluate(query, points, planes, radius, max_distance=np.inf):
+def plane_distance(query, points, planes, radius, max_distance=np.inf):
     """Nearest centre, distance to its plane; NaN where undefined."""
     centers, normals = planes
     point_tree = cKDTree(points)
@@ -261,7 +264,7 @@ def signed_distance(query, points, normals=None, *, k=12, center="centroid", rad
         radius = 2.0 * sample_spacing(points) if len(points) > 1 else np.inf
     if max_distance is None:
         max_distance = 3.0 * radius
-    f, nearest = _evaluate(query, points, planes, radius, max_distance)
+    f, nearest = plane_distance(query, points, planes, radius, max_distance)
     return (f, nearest.astype(np.int64)) if return_index else f
 
 
@@ -369,7 +372,7 @@ def signed_distance_grid(points, normals=None, *, resolution=64, k=12,
     index = np.stack(np.unravel_index(voxels, shape), axis=1)
     values = np.full(int(np.prod(shape)), np.nan)
     # the band is the cut-off far from the data: no second one
-    values[voxels], _ = _evaluate(origin + spacing * index, points, planes,
+    values[voxels], _ = plane_distance(origin + spacing * index, points, planes,
                                   radius)
     return Grid(values.reshape(shape), spacing, origin)
 
@@ -405,11 +408,13 @@ def extract_surface(values, spacing=(1.0, 1.0, 1.0),
     Examples
     --------
     >>> x = np.linspace(-1, 1, 21)
-    >>> r = np.sqrt(x[:, None, None]**2 + x[None, :, None]**2 + x[None, None, :]**2)
+    >>> X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    >>> r = np.sqrt(X**2 + Y**2 + Z**2)
     >>> f = np.where(r < 0.8, r - 0.5, np.nan)          # undefined far away
     >>> v, t = extract_surface(f, x[1] - x[0], (-1, -1, -1))
     >>> from surfrec_edu import mesh
-    >>> bool(mesh.is_closed(t)), bool(np.allclose(np.linalg.norm(v, axis=1), 0.5, atol=0.02))
+    >>> on_sphere = np.allclose(np.linalg.norm(v, axis=1), 0.5, atol=0.02)
+    >>> bool(mesh.is_closed(t)), bool(on_sphere)
     (True, True)
     """
     values = np.asarray(values, dtype=np.float64)
@@ -450,7 +455,7 @@ def extract_surface(values, spacing=(1.0, 1.0, 1.0),
 
 def reconstruct(points, normals=None, resolution=64, *, k=12,
                 center="centroid", radius=None, band=None, margin=0.1):
-    """Hoppe et al.'s reconstruction: tangent planes, signed distance, marching cubes.
+    """Hoppe et al.'s method: tangent planes, signed distance, marching cubes.
 
     Parameters
     ----------

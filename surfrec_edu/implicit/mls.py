@@ -61,7 +61,9 @@ from .._validation import as_integer, as_points, as_positive
 
 __all__ = [
     "default_bandwidth",
+    "neighbour_count",
     "weights",
+    "evaluate",
     "implicit",
     "average_normal",
     "project",
@@ -71,7 +73,7 @@ __all__ = [
 
 #: The most neighbours used per evaluation point (the nearest ones within
 #: the cutoff); the number used is estimated from the data, see
-#: :func:`_neighbour_count`.
+#: :func:`neighbour_count`.
 MAX_NEIGHBOURS = 256
 
 #: Query points per batch (bounds the (batch, K, d) temporaries).
@@ -119,7 +121,10 @@ def _neighbours(tree, query, h, cutoff, count):
     distance = distance.reshape(len(query), count)
     index = index.reshape(len(query), count)
     found = np.isfinite(distance)
-    w = np.where(found, np.exp(-(np.where(found, distance, 0) / h) ** 2), 0.0)
+    d2 = np.where(found, distance, 0.0) ** 2
+    # relative to the nearest sample: the same ratios w_i / sum w_j, and no
+    # underflow to 0 / 0 far from the data
+    w = np.where(found, np.exp(-(d2 - d2[:, :1]) / h**2), 0.0)
     return w, np.where(found, index, 0)
 
 
@@ -152,7 +157,7 @@ def weights(query, points, h, *, cutoff=3.0):
     return np.where(d2 <= (cutoff * h) ** 2, np.exp(-d2 / h**2), 0.0)
 
 
-def _neighbour_count(tree, points, radius):
+def neighbour_count(tree, points, radius):
     """Enough neighbours to hold every sample within ``radius``, about.
 
     The largest count of samples within ``radius`` of some samples (a
@@ -163,10 +168,10 @@ def _neighbour_count(tree, points, radius):
     return int(min(len(points), MAX_NEIGHBOURS, 1.25 * counts.max() + 8))
 
 
-def _evaluate(query, points, normals, h, cutoff, tree=None):
+def evaluate(query, points, normals, h, cutoff, tree=None):
     """IMLS value and weighted average normal; NaN with no sample near."""
     tree = tree or cKDTree(points)
-    count = _neighbour_count(tree, points, cutoff * h)
+    count = neighbour_count(tree, points, cutoff * h)
     f = np.empty(len(query))
     mean_normal = np.empty(query.shape)
     for start in range(0, len(query), _BATCH):
@@ -234,7 +239,7 @@ def implicit(query, points, normals=None, *, h=None, cutoff=3.0, k=12):
     query = as_points(query, dim=points.shape[1], name="query")
     h = _check_h(h, points)
     cutoff = as_positive(cutoff, "cutoff")
-    return _evaluate(query, points, normals, h, cutoff)[0]
+    return evaluate(query, points, normals, h, cutoff)[0]
 
 
 def average_normal(query, points, normals=None, *, h=None, cutoff=3.0, k=12):
@@ -258,7 +263,7 @@ def average_normal(query, points, normals=None, *, h=None, cutoff=3.0, k=12):
     query = as_points(query, dim=points.shape[1], name="query")
     h = _check_h(h, points)
     cutoff = as_positive(cutoff, "cutoff")
-    return _evaluate(query, points, normals, h, cutoff)[1]
+    return evaluate(query, points, normals, h, cutoff)[1]
 
 
 def project(query, points, normals=None, *, h=None, cutoff=3.0, k=12,
@@ -310,7 +315,7 @@ def project(query, points, normals=None, *, h=None, cutoff=3.0, k=12,
     steps = np.zeros(len(x), dtype=np.int64)
     active = np.arange(len(x))
     for _ in range(iterations):
-        f, n = _evaluate(x[active], points, normals, h, cutoff, tree)
+        f, n = evaluate(x[active], points, normals, h, cutoff, tree)
         step = f[:, None] * n
         x[active] -= step                 # NaN rows stay NaN: no data near
         steps[active] += 1
@@ -336,7 +341,10 @@ def implicit_grid(points, normals=None, *, resolution=64, h=None, cutoff=3.0,
         As :func:`implicit`.
     band : float, optional
         Evaluate only within this distance of a sample; by default
-        ``sqrt(3) g + h`` for the grid step ``g`` (capped at ``cutoff * h``).
+        ``sqrt(3) g + h`` for the grid step ``g``: every corner of a cell
+        the zero set crosses. The weights reach as far as the band (beyond
+        ``cutoff * h`` if the grid is coarse), so ``f`` is defined on all
+        of it and no crossed cell is dropped.
     margin : float, optional
         As :func:`surfrec_edu.hoppe.grid_box`.
 
@@ -367,12 +375,15 @@ def implicit_grid(points, normals=None, *, resolution=64, h=None, cutoff=3.0,
     shape, spacing, origin = _hoppe.grid_box(points, resolution,
                                              margin=margin)
     if band is None:
-        band = min(np.sqrt(3.0) * spacing[0] + h, cutoff * h)
+        band = np.sqrt(3.0) * spacing[0] + h
     voxels = band_voxels(points, shape, spacing, origin, band)
     index = np.stack(np.unravel_index(voxels, shape), axis=1)
     values = np.full(int(np.prod(shape)), np.nan)
-    values[voxels] = _evaluate(origin + spacing * index, points, normals, h,
-                               cutoff)[0]
+    # f defined on the whole band, however coarse the grid: the weights
+    # reach as far as the band does
+    reach = max(cutoff, band / h + 0.5 * np.sqrt(3.0) * spacing[0] / h)
+    values[voxels] = evaluate(origin + spacing * index, points, normals, h,
+                               reach)[0]
     return _hoppe.Grid(values.reshape(shape), spacing, origin)
 
 

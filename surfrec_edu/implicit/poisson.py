@@ -89,9 +89,6 @@ class IndicatorGrid(NamedTuple):
     iso: float
 
 
-# --------------------------------------------------------------------------- checks
-
-
 # --------------------------------------------------------------------------- the grid
 
 
@@ -248,7 +245,7 @@ def sample_weights(points, origin, spacing, shape, *, smoothing=1.0):
 
 
 def splat_normals(points, normals, origin, spacing, shape, *, weights=None):
-    """The vector field ``V``: weighted normals spread onto the grid's cell faces.
+    """The vector field ``V``: weighted normals spread onto the cell faces.
 
     Parameters
     ----------

@@ -55,6 +55,9 @@ __all__ = [
     "mean_spacing",
     "offset_constraints",
     "RBFModel",
+    "wendland_system",
+    "fit_wendland",
+    "fit_triharmonic",
     "fit",
     "function_on_grid",
     "reconstruct",
@@ -129,7 +132,7 @@ def mean_spacing(points):
 
 
 def offset_constraints(points, normals, epsilon):
-    """On- and off-surface constraints: ``f(p) = 0``, ``f(p +- eps n) = +- eps``.
+    """On- and off-surface constraints: ``f(p) = 0``, ``f(p +- e n) = +- e``.
 
     Each off-surface point must stay closer to its own sample than to any
     other (else it may land on the far side of a thin part); where it does
@@ -228,7 +231,8 @@ class RBFModel:
             block = flat[start:start + 16 * _CHUNK]
             pairs = cKDTree(block).sparse_distance_matrix(
                 cKDTree(self.centres), self.support, output_type="ndarray")
-            contribution = wendland_c2(pairs["v"], self.support) * self.weights[pairs["j"]]
+            contribution = (wendland_c2(pairs["v"], self.support)
+                            * self.weights[pairs["j"]])
             values[start:start + len(block)] = np.bincount(
                 pairs["i"], contribution, minlength=len(block))
         return values
@@ -243,7 +247,7 @@ class RBFModel:
         return np.isfinite(d).reshape(x.shape[:-1])
 
 
-def _wendland_system(centres, support):
+def wendland_system(centres, support):
     tree = cKDTree(centres)
     pairs = tree.query_pairs(support, output_type="ndarray")
     r = np.linalg.norm(centres[pairs[:, 0]] - centres[pairs[:, 1]], axis=1)
@@ -255,9 +259,10 @@ def _wendland_system(centres, support):
     return scipy.sparse.csr_matrix((data, (rows, cols)), shape=(n, n))
 
 
-def _fit_wendland(centres, values, support, tolerance):
-    """Solve the sparse SPD system by Jacobi-preconditioned conjugate gradients."""
-    A = _wendland_system(centres, support)
+def fit_wendland(centres, values, support, tolerance):
+    """Solve the sparse SPD system by Jacobi-preconditioned conjugate
+    gradients."""
+    A = wendland_system(centres, support)
     jacobi = scipy.sparse.diags(1.0 / A.diagonal())
     count = [0]
 
@@ -272,7 +277,7 @@ def _fit_wendland(centres, values, support, tolerance):
     return weights, np.zeros(4), count[0]
 
 
-def _fit_triharmonic(centres, values):
+def fit_triharmonic(centres, values):
     n = len(centres)
     P = np.c_[np.ones(n), centres]
     system = np.zeros((n + 4, n + 4))
@@ -341,16 +346,19 @@ def fit(points, normals=None, *, kernel="wendland", epsilon=None, support=None,
     epsilon = spacing if epsilon is None else as_positive(epsilon, "epsilon")
     centres, values = offset_constraints(points, normals, epsilon)
     if kernel == "wendland":
-        support = 3.0 * spacing if support is None else as_positive(support, "support")
-        weights, poly, steps = _fit_wendland(centres, values, support, tolerance)
-        model = RBFModel(kernel, centres, weights, poly, support, iterations=steps)
+        support = (3.0 * spacing if support is None
+                   else as_positive(support, "support"))
+        weights, poly, steps = fit_wendland(centres, values, support, tolerance)
+        model = RBFModel(kernel, centres, weights, poly, support,
+                         iterations=steps)
     else:
         if max_centres is None or max_centres >= len(centres):
-            weights, poly = _fit_triharmonic(centres, values)
+            weights, poly = fit_triharmonic(centres, values)
             model = RBFModel(kernel, centres, weights, poly, None)
         else:
             limit = as_integer(max_centres, "max_centres", minimum=1)
-            tol = 0.1 * epsilon if greedy_tolerance is None else greedy_tolerance
+            tol = (0.1 * epsilon if greedy_tolerance is None
+                   else greedy_tolerance)
             model = _greedy(centres, values, limit, tol, seed)
     model.points, model.normals, model.epsilon = points, normals, epsilon
     model.residual = float(np.abs(model(centres) - values).max())
@@ -365,7 +373,7 @@ def _greedy(centres, values, limit, tolerance, seed):
     chosen[rng.choice(n, size=max(min(limit, n // 10), 8), replace=False)] = True
     while True:
         idx = np.flatnonzero(chosen)
-        weights, poly = _fit_triharmonic(centres[idx], values[idx])
+        weights, poly = fit_triharmonic(centres[idx], values[idx])
         model = RBFModel("triharmonic", centres[idx], weights, poly, None)
         residual = np.abs(model(centres) - values)
         residual[chosen] = 0.0

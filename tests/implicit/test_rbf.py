@@ -108,7 +108,7 @@ def test_wendland_system_rows_stay_sparse_as_the_sample_grows():
     for n in (500, 2000, 8000):
         points = datasets.ellipsoid().sample(n, seed=7).points
         h = rbf.mean_spacing(points)
-        A = rbf._wendland_system(points, 3 * h)
+        A = rbf.wendland_system(points, 3 * h)
         assert (A != A.T).nnz == 0
         rows.append(A.nnz / n)
     assert max(rows) < 1.5 * min(rows)          # neighbours per row do not grow with n
