@@ -15,13 +15,18 @@ Two kernels are offered, and they behave very differently:
   centres within the support ``s`` interact, so the system is sparse,
   symmetric and positive definite, solved by conjugate gradients; the cost
   grows about linearly with the number of centres at a fixed ratio of
-  support to sample spacing. Far from the samples ``f`` is zero; the sign
-  there is filled in from the surrounding values (:func:`function_on_grid`).
+  support to sample spacing. Far from the samples ``f`` is zero.
 - ``"triharmonic"``: ``phi(r) = r^3`` with a linear polynomial, the
   smoothest interpolant (it minimises a bending energy), conditionally
   positive definite of order 2. The system is dense, for up to a few
   thousand centres; :func:`fit` with ``max_centres`` chooses a subset
   greedily, as Carr et al. do [1]_.
+
+Either way the constraints pin ``f`` only within ``epsilon`` of the
+surface; beyond the off-surface points it is extrapolated and may vanish
+where there is no surface. :func:`function_on_grid` therefore uses ``f``
+only between the constraints and the signed distance to the nearest
+tangent plane elsewhere.
 
 References
 ----------
