@@ -38,13 +38,15 @@ from scipy.spatial import cKDTree
 
 from ..scans import marching_cubes as _mc
 from ..foundations import normals as _normals
-from .._validation import as_points
+from ._grid import band_voxels
+from .._validation import as_integer, as_points, as_positive
 
 __all__ = [
     "TangentPlanes",
     "Grid",
     "sample_spacing",
     "tangent_planes",
+    "plane_distance",
     "signed_distance",
     "grid_box",
     "signed_distance_grid",
@@ -54,14 +56,14 @@ __all__ = [
 
 
 class TangentPlanes(NamedTuple):
-    """Hoppe's tangent planes: ``centers`` (n, d) and unit ``normals`` (n, d)."""
+    """Hoppe's tangent planes: ``centers`` (n, d), unit ``normals`` (n, d)."""
 
     centers: np.ndarray
     normals: np.ndarray
 
 
 class Grid(NamedTuple):
-    """A function sampled on a regular grid; unpacks as ``values, spacing, origin``.
+    """A function sampled on a grid; unpacks as ``values, spacing, origin``.
 
     ``values`` (nx, ny, nz) is NaN where the function is undefined,
     ``spacing`` (3,) the step along each axis, ``origin`` (3,) the position of
@@ -73,26 +75,7 @@ class Grid(NamedTuple):
     origin: np.ndarray
 
 
-# --------------------------------------------------------------------------- input checks
-
-
-def _check_int(value, name, minimum):
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
-    if value < minimum:
-        raise ValueError(f"{name} must be at least {minimum}, got {value}")
-    return int(value)
-
-
-def _check_positive(value, name):
-    if value is None:
-        return None
-    if isinstance(value, (bool, np.bool_)) or not np.isscalar(value):
-        raise TypeError(f"{name} must be a positive number, got {value!r}")
-    value = float(value)
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a positive finite number, got {value}")
-    return value
+# ------------------------------------------------------------ input checks
 
 
 def _check_points(points, *, dim=(2, 3), name="points"):
@@ -103,11 +86,12 @@ def _check_points(points, *, dim=(2, 3), name="points"):
 def _estimate_oriented_normals(points, k):
     """PCA normals oriented by minimum spanning tree propagation (3D only)."""
     if points.shape[1] != 3:
-        raise ValueError("normals can be estimated for 3D points only; pass normals for 2D data")
+        raise ValueError("normals can be estimated for 3D points only; "
+                         "pass normals for 2D data")
     return _normals.estimate_oriented_normals(points, k)
 
 
-# --------------------------------------------------------------------------- building blocks
+# --------------------------------------------------------- building blocks
 
 
 def sample_spacing(points):
@@ -183,14 +167,15 @@ def tangent_planes(points, normals=None, *, k=12, center="centroid"):
     True
     """
     points = _check_points(points)
-    k = _check_int(k, "k", 3)
+    k = as_integer(k, "k", minimum=3)
     if center not in ("centroid", "sample"):
         raise ValueError(
             f"center must be 'centroid' or 'sample', got {center!r}")
     if normals is None:
         normals = _estimate_oriented_normals(points, k)
     else:
-        normals = _normals.unit_normals(normals, len(points), dim=points.shape[1])
+        normals = _normals.unit_normals(normals, len(points),
+                                        dim=points.shape[1])
     if center == "sample" or len(points) == 1:
         return TangentPlanes(points.copy(), normals)
     k = min(k, len(points))
@@ -198,7 +183,7 @@ def tangent_planes(points, normals=None, *, k=12, center="centroid"):
     return TangentPlanes(points[neighbours].mean(axis=1), normals)
 
 
-def _evaluate(query, points, planes, radius, max_distance=np.inf):
+def plane_distance(query, points, planes, radius, max_distance=np.inf):
     """Nearest centre, distance to its plane; NaN where undefined."""
     centers, normals = planes
     point_tree = cKDTree(points)
@@ -271,15 +256,15 @@ def signed_distance(query, points, normals=None, *, k=12, center="centroid", rad
     """
     points = _check_points(points)
     query = _check_points(query, dim=points.shape[1], name="query")
-    radius = _check_positive(radius, "radius")
+    radius = as_positive(radius, "radius", allow_none=True)
     if max_distance is not None and not max_distance == np.inf:
-        max_distance = _check_positive(max_distance, "max_distance")
+        max_distance = as_positive(max_distance, "max_distance", allow_none=True)
     planes = tangent_planes(points, normals, k=k, center=center)
     if radius is None:
         radius = 2.0 * sample_spacing(points) if len(points) > 1 else np.inf
     if max_distance is None:
         max_distance = 3.0 * radius
-    f, nearest = _evaluate(query, points, planes, radius, max_distance)
+    f, nearest = plane_distance(query, points, planes, radius, max_distance)
     return (f, nearest.astype(np.int64)) if return_index else f
 
 
@@ -316,7 +301,7 @@ def grid_box(points, resolution, *, margin=0.1):
     ((11, 11, 6), 0.1)
     """
     points = as_points(points, dim=3)
-    resolution = _check_int(resolution, "resolution", 4)
+    resolution = as_integer(resolution, "resolution", minimum=4)
     if not (np.isscalar(margin) and margin >= 0):
         raise ValueError(f"margin must be a non-negative number, got {margin!r}")
     low, high = points.min(axis=0), points.max(axis=0)
@@ -328,19 +313,6 @@ def grid_box(points, resolution, *, margin=0.1):
     shape = np.maximum(np.ceil((high - low) / step - 1e-9).astype(int) + 1, 2)
     origin = 0.5 * (low + high) - 0.5 * step * (shape - 1)
     return tuple(int(s) for s in shape), np.full(3, step), origin
-
-
-def _band_voxels(points, shape, spacing, origin, band):
-    """Flat indices of the voxels within ``band`` (about) of some sample."""
-    occupied = np.zeros(shape, dtype=bool)
-    cells = np.rint((points - origin) / spacing).astype(np.int64)
-    cells = np.clip(cells, 0, np.array(shape) - 1)
-    occupied[tuple(cells.T)] = True
-    # Distance (in voxels) to the nearest occupied voxel; a sample is within
-    # half a voxel diagonal of its voxel, so widen the band by that much.
-    distance = ndimage.distance_transform_edt(~occupied)
-    limit = band / spacing[0] + 0.5 * np.sqrt(3.0)
-    return np.flatnonzero(distance.ravel() <= limit)
 
 
 def signed_distance_grid(points, normals=None, *, resolution=64, k=12,
@@ -387,20 +359,20 @@ def signed_distance_grid(points, normals=None, *, resolution=64, k=12,
     True
     """
     points = _check_points(points, dim=3)
-    resolution = _check_int(resolution, "resolution", 4)
-    radius = _check_positive(radius, "radius")
-    band = _check_positive(band, "band")
+    resolution = as_integer(resolution, "resolution", minimum=4)
+    radius = as_positive(radius, "radius", allow_none=True)
+    band = as_positive(band, "band", allow_none=True)
     planes = tangent_planes(points, normals, k=k, center=center)
     shape, spacing, origin = grid_box(points, resolution, margin=margin)
     if radius is None:
         radius = 2.0 * sample_spacing(points)
     if band is None:
         band = np.sqrt(3.0) * spacing[0] + radius
-    voxels = _band_voxels(points, shape, spacing, origin, band)
+    voxels = band_voxels(points, shape, spacing, origin, band)
     index = np.stack(np.unravel_index(voxels, shape), axis=1)
     values = np.full(int(np.prod(shape)), np.nan)
     # the band is the cut-off far from the data: no second one
-    values[voxels], _ = _evaluate(origin + spacing * index, points, planes,
+    values[voxels], _ = plane_distance(origin + spacing * index, points, planes,
                                   radius)
     return Grid(values.reshape(shape), spacing, origin)
 
@@ -436,11 +408,13 @@ def extract_surface(values, spacing=(1.0, 1.0, 1.0),
     Examples
     --------
     >>> x = np.linspace(-1, 1, 21)
-    >>> r = np.sqrt(x[:, None, None]**2 + x[None, :, None]**2 + x[None, None, :]**2)
+    >>> X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    >>> r = np.sqrt(X**2 + Y**2 + Z**2)
     >>> f = np.where(r < 0.8, r - 0.5, np.nan)          # undefined far away
     >>> v, t = extract_surface(f, x[1] - x[0], (-1, -1, -1))
     >>> from surfrec_edu import mesh
-    >>> bool(mesh.is_closed(t)), bool(np.allclose(np.linalg.norm(v, axis=1), 0.5, atol=0.02))
+    >>> on_sphere = np.allclose(np.linalg.norm(v, axis=1), 0.5, atol=0.02)
+    >>> bool(mesh.is_closed(t)), bool(on_sphere)
     (True, True)
     """
     values = np.asarray(values, dtype=np.float64)
@@ -481,7 +455,7 @@ def extract_surface(values, spacing=(1.0, 1.0, 1.0),
 
 def reconstruct(points, normals=None, resolution=64, *, k=12,
                 center="centroid", radius=None, band=None, margin=0.1):
-    """Hoppe et al.'s reconstruction: tangent planes, signed distance, marching cubes.
+    """Hoppe et al.'s method: tangent planes, signed distance, marching cubes.
 
     Parameters
     ----------
