@@ -21,20 +21,15 @@ Run: ``SURFREC_DATA=... .venv/bin/python benchmarks/bench_hoppe.py [--repeat 5]`
 import argparse
 import json
 import statistics
-import time
 
 import numpy as np
+
+from harness import timed
 
 from surfrec_edu import datasets
 from surfrec_edu.foundations import mesh, normals
 from surfrec_edu.implicit import hoppe
 from surfrec_edu.scans.marching_cubes import isosurface
-
-
-def timed(func):
-    start = time.perf_counter()
-    result = func()
-    return time.perf_counter() - start, result
 
 
 def main():

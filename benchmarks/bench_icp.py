@@ -33,29 +33,17 @@ Prints one JSON object. Run: ``.venv/bin/python benchmarks/bench_icp.py [--repea
 import argparse
 import json
 import statistics
-import time
 
 import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from harness import timed
+
 from surfrec_edu import datasets
 from surfrec_edu.scans import _icp_steps as steps
 from surfrec_edu.scans.icp import icp, rotation_angle, transform_points
 from surfrec_edu.scans.range_images import RangeImage, pixel_normals
-
-
-CPU = {}      # process CPU time (all threads) of the last call of each timed function
-
-
-def timed(func, repeat):
-    times, value = [], None
-    for _ in range(repeat):
-        start, cpu = time.perf_counter(), time.process_time()
-        value = func()
-        times.append(time.perf_counter() - start)
-        CPU[func] = time.process_time() - cpu
-    return statistics.median(times), value
 
 
 def main():
@@ -103,16 +91,16 @@ def main():
     build = lambda: cKDTree(target_points)  # noqa: E731
     normals = lambda: pixel_normals(target)  # noqa: E731
     for _ in range(args.repeat):      # interleaved, so all see the same machine load
-        t, again = timed(run, 1)
+        t, again = timed(run)
         results["ours"].append(t)
-        cpu["ours"].append(CPU[run])
+        cpu["ours"].append(timed.cpu)
         assert again.iterations == result.iterations and np.array_equal(again.transform, result.transform)
-        t, tree = timed(build, 1)
+        t, tree = timed(build)
         results["build"].append(t)
-        cpu["build"].append(CPU[build])
-        results["queries"].append(timed(replay_queries, 1)[0])
-        cpu["queries"].append(CPU[replay_queries])
-        results["normals"].append(timed(normals, 1)[0])
+        cpu["build"].append(timed.cpu)
+        results["queries"].append(timed(replay_queries)[0])
+        cpu["queries"].append(timed.cpu)
+        results["normals"].append(timed(normals)[0])
     med = {key: statistics.median(value) for key, value in results.items()}
     floor = med["queries"] + med["build"]
     angle = float(np.degrees(rotation_angle(np.linalg.inv(truth) @ result.transform)))
@@ -144,6 +132,8 @@ def main():
         "repeat": args.repeat,
     }
     report["open3d"] = open3d_peer(source, target_points, init, truth, args.repeat, med["ours"])
+    if isinstance(report["open3d"], dict):          # the headline of benchmarks/run.py
+        report["ratio_to_open3d"] = report["open3d"]["ratio_ours_to_open3d"]
     print(json.dumps(report, indent=2))
 
 
@@ -170,7 +160,8 @@ def open3d_peer(source, target_points, init, truth, repeat, ours):
     out = {}
     for name, thresholds in (("schedule_2cm_to_2mm", (0.02, 0.01, 0.005, 0.002)),
                              ("fixed_2cm", (0.02,))):
-        t, T = timed(lambda: run_o3d(thresholds), repeat)
+        runs = [timed(run_o3d, thresholds) for _ in range(repeat)]
+        t, T = statistics.median(r[0] for r in runs), runs[-1][1]
         out[name] = {"time_s": t, "rotation_error_vs_bun_conf_deg":
                      float(np.degrees(rotation_angle(np.linalg.inv(truth) @ T)))}
     out["ratio_ours_to_open3d"] = ours / out["schedule_2cm_to_2mm"]["time_s"]

@@ -18,20 +18,15 @@ Run: ``SURFREC_DATA=... .venv/bin/python benchmarks/bench_mls.py [--repeat 3]``
 import argparse
 import json
 import statistics
-import time
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+from harness import timed
+
 from surfrec_edu import datasets
 from surfrec_edu.foundations import mesh, normals
 from surfrec_edu.implicit import hoppe, mls
-
-
-def timed(func):
-    start = time.perf_counter()
-    result = func()
-    return time.perf_counter() - start, result
 
 
 def main():

@@ -17,9 +17,10 @@ Run: ``SURFREC_DATA=... .venv/bin/python benchmarks/bench_poisson.py [--repeat 5
 import argparse
 import json
 import statistics
-import time
 
 import numpy as np
+
+from harness import timed
 
 from surfrec_edu import datasets
 from surfrec_edu.foundations import mesh, normals
@@ -34,12 +35,6 @@ def merged_scans():
         points.append(p)
         oriented.append(normals.orient_normals(p, n, toward=-scan.view_direction))
     return np.concatenate(points), np.concatenate(oriented)
-
-
-def timed(func):
-    start = time.perf_counter()
-    result = func()
-    return time.perf_counter() - start, result
 
 
 def quality(vertices, faces, reference):

@@ -20,21 +20,16 @@ Run: ``.venv/bin/python benchmarks/bench_rbf.py [--repeat 3]``
 import argparse
 import json
 import statistics
-import time
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+from harness import timed
 
 from surfrec_edu import datasets
 from surfrec_edu.implicit import rbf
 
 SIZES = (1000, 2000, 5000, 10000, 20000, 40000)
-
-
-def timed(func):
-    start = time.perf_counter()
-    result = func()
-    return time.perf_counter() - start, result
 
 
 def main():
