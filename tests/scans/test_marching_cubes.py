@@ -252,7 +252,7 @@ def test_every_case_alone_gives_a_closed_surface(pad):
         volume = np.full((4, 4, 4), pad)
         for c in range(8):
             volume[1 + (c & 1), 1 + ((c >> 1) & 1), 1 + ((c >> 2) & 1)] = 1.0 if (case >> c) & 1 else -1.0
-        vertices, faces = mc.marching_cubes(volume, method="decider")
+        vertices, faces = mc.isosurface(volume, method="decider")
         assert_closed_surface(vertices, faces)
         # the positive corners are joined only along cube edges, the negative ones also across
         # face diagonals (the face rule); with the pad on the other side, each group is a sphere
@@ -280,12 +280,12 @@ def test_naive_table_leaves_a_hole_on_the_ambiguity_example():
     # the shared face (x = 1 of the left cell, x = 0 of the right) is ambiguous in both
     assert 1 in mc.ambiguous_faces(left) and 0 in mc.ambiguous_faces(right)
 
-    vertices, faces = mc.marching_cubes(volume, method="naive")
+    vertices, faces = mc.isosurface(volume, method="naive")
     hole = mesh.boundary_edges(faces)
     assert len(hole) > 0, "the naive table should leave a hole"
     # the hole lies on the shared face, the plane x = 2
     assert np.allclose(vertices[np.unique(hole)][:, 0], 2.0)
-    vertices, faces = mc.marching_cubes(volume)
+    vertices, faces = mc.isosurface(volume)
     assert_closed_surface(vertices, faces)
 
 
@@ -295,8 +295,8 @@ def test_naive_table_is_fine_without_ambiguous_faces():
     # no ambiguous face: both tables give the same closed surface
     cases = mc.cube_indices(f)
     assert not any(mc.ambiguous_faces(int(c)) for c in np.unique(cases))
-    a = mc.marching_cubes(f, method="naive")
-    b = mc.marching_cubes(f)
+    a = mc.isosurface(f, method="naive")
+    b = mc.isosurface(f)
     assert_closed_surface(*a)
     assert np.allclose(a[0], b[0])
 
@@ -316,7 +316,7 @@ def test_analytic_surfaces_closed_with_the_right_topology(name):
     surface, chi = ANALYTIC[name]
     resolution = 96 if name == "double torus" else 48
     volume, spacing, origin = mc.sample_implicit(surface.implicit, surface.bounds, resolution)
-    vertices, faces = mc.marching_cubes(volume, spacing=spacing, origin=origin)
+    vertices, faces = mc.isosurface(volume, spacing=spacing, origin=origin)
     assert_closed_surface(vertices, faces)
     assert mesh.euler_characteristic(faces) == chi
     assert mesh.genus(faces) == surface.genus
@@ -331,7 +331,7 @@ def test_analytic_surfaces_closed_with_the_right_topology(name):
 def test_areas_within_one_percent_at_64(name):
     surface, _ = ANALYTIC[name]
     volume, spacing, origin = mc.sample_implicit(surface.implicit, surface.bounds, 64)
-    vertices, faces = mc.marching_cubes(volume, spacing=spacing, origin=origin)
+    vertices, faces = mc.isosurface(volume, spacing=spacing, origin=origin)
     error = mesh.surface_area(vertices, faces) / surface.exact_area - 1
     assert abs(error) < 0.01
 
@@ -341,7 +341,7 @@ def test_sphere_area_converges_at_second_order():
     errors, steps = [], []
     for n in (16, 32, 64):
         volume, spacing, origin = mc.sample_implicit(surface.implicit, surface.bounds, n)
-        vertices, faces = mc.marching_cubes(volume, spacing=spacing, origin=origin)
+        vertices, faces = mc.isosurface(volume, spacing=spacing, origin=origin)
         errors.append(abs(mesh.surface_area(vertices, faces) / surface.exact_area - 1))
         steps.append(spacing[0])
     order = np.polyfit(np.log(steps), np.log(errors), 1)[0]
@@ -350,9 +350,9 @@ def test_sphere_area_converges_at_second_order():
 
 def test_spacing_and_origin_map_to_world_coordinates():
     f = gaussian_field(3, n=20)
-    v1, f1 = mc.marching_cubes(f)
+    v1, f1 = mc.isosurface(f)
     spacing, origin = np.array([0.5, 2.0, 1.5]), np.array([-3.0, 1.0, 10.0])
-    v2, f2 = mc.marching_cubes(f, spacing=spacing, origin=origin)
+    v2, f2 = mc.isosurface(f, spacing=spacing, origin=origin)
     assert np.array_equal(f1, f2)
     assert np.allclose(v2, origin + spacing * v1)
     # a sphere sampled on an anisotropic grid
@@ -360,7 +360,7 @@ def test_spacing_and_origin_map_to_world_coordinates():
     pts = np.stack(np.meshgrid(*ax, indexing="ij"), axis=-1)
     vol = np.linalg.norm(pts, axis=-1) - 0.7
     steps = [a[1] - a[0] for a in ax]
-    v, faces = mc.marching_cubes(vol, spacing=steps, origin=(-1, -1, -1))
+    v, faces = mc.isosurface(vol, spacing=steps, origin=(-1, -1, -1))
     assert_closed_surface(v, faces)
     assert np.abs(np.linalg.norm(v, axis=1) - 0.7).max() < 0.5 * max(steps) ** 2
 
@@ -371,7 +371,7 @@ def test_spacing_and_origin_map_to_world_coordinates():
 @pytest.mark.parametrize("seed", range(6))
 def test_random_fields_closed_and_like_scikit_image(seed):
     f = gaussian_field(seed)
-    vertices, faces = mc.marching_cubes(f)
+    vertices, faces = mc.isosurface(f)
     assert_closed_surface(vertices, faces)
     assert mesh.signed_volume(vertices, faces) > 0
     sk_vertices, sk_faces, _, _ = skimage_measure.marching_cubes(f, 0.0)
@@ -386,7 +386,7 @@ def test_random_fields_closed_and_like_scikit_image(seed):
 def test_vertices_are_unique_and_on_the_interpolated_level(seed):
     f = gaussian_field(seed + 10, n=20)
     spacing, origin = np.array([0.3, 0.2, 0.25]), np.array([1.0, -2.0, 0.5])
-    vertices, faces = mc.marching_cubes(f, spacing=spacing, origin=origin)
+    vertices, faces = mc.isosurface(f, spacing=spacing, origin=origin)
     assert len(np.unique(vertices, axis=0)) == len(vertices)
     axis, start, t = grid_edges_of(vertices, spacing, origin)
     ids = np.ravel_multi_index(start.T, f.shape) * 3 + axis
@@ -405,8 +405,8 @@ def test_vertices_are_unique_and_on_the_interpolated_level(seed):
 
 def test_orientation_follows_the_field():
     f = gaussian_field(1)
-    v, faces = mc.marching_cubes(f)
-    v2, faces2 = mc.marching_cubes(-f, 0.0)
+    v, faces = mc.isosurface(f)
+    v2, faces2 = mc.isosurface(-f, 0.0)
     assert mesh.signed_volume(v, faces) > 0 > mesh.signed_volume(v2, faces2)
     # triangle normals point along the gradient of the field
     normals = mesh.face_normals(v, faces)
@@ -418,21 +418,21 @@ def test_orientation_follows_the_field():
 
 def test_float32_and_integer_volumes():
     f = gaussian_field(2, n=20)
-    v64, f64 = mc.marching_cubes(f)
-    v32, f32 = mc.marching_cubes(f.astype(np.float32))
+    v64, f64 = mc.isosurface(f)
+    v32, f32 = mc.isosurface(f.astype(np.float32))
     assert v32.dtype == np.float64 and f32.dtype == np.int64
     assert len(v32) == len(v64) and np.abs(v32 - v64).max() < 1e-4
-    vi, fi = mc.marching_cubes(np.round(f * 1000).astype(np.int16), 0.5)
+    vi, fi = mc.isosurface(np.round(f * 1000).astype(np.int16), 0.5)
     assert_closed_surface(vi, fi)
 
 
 def test_level_outside_the_range_gives_an_empty_mesh():
     f = gaussian_field(0, n=12)
     for level in (f.max(), f.max() + 1, f.min() - 1):
-        vertices, faces = mc.marching_cubes(f, level)
+        vertices, faces = mc.isosurface(f, level)
         assert vertices.shape == (0, 3) and faces.shape == (0, 3)
         assert faces.dtype == np.int64
-    vertices, faces = mc.marching_cubes(f, f.min())   # the minimum counts as below the level
+    vertices, faces = mc.isosurface(f, f.min())   # the minimum counts as below the level
     assert len(faces) == 0 or mesh.is_edge_manifold(faces)
 
 
@@ -477,7 +477,7 @@ def test_sample_implicit():
 ])
 def test_bad_volumes(volume, error, match):
     with pytest.raises(error, match=match):
-        mc.marching_cubes(volume)
+        mc.isosurface(volume)
     with pytest.raises(error, match=match):
         mc.cube_indices(volume)
 
@@ -485,19 +485,19 @@ def test_bad_volumes(volume, error, match):
 def test_bad_options():
     f = gaussian_field(0, n=10)
     with pytest.raises(ValueError, match="spacing must be positive"):
-        mc.marching_cubes(f, spacing=(1, 0, 1))
+        mc.isosurface(f, spacing=(1, 0, 1))
     with pytest.raises(ValueError, match="spacing must be positive"):
-        mc.marching_cubes(f, spacing=-1.0)
+        mc.isosurface(f, spacing=-1.0)
     with pytest.raises(ValueError, match="spacing must be a number or 3 numbers"):
-        mc.marching_cubes(f, spacing=(1, 1))
+        mc.isosurface(f, spacing=(1, 1))
     with pytest.raises(ValueError, match="origin must be finite"):
-        mc.marching_cubes(f, origin=(0, np.nan, 0))
+        mc.isosurface(f, origin=(0, np.nan, 0))
     with pytest.raises(ValueError, match="level must be finite"):
-        mc.marching_cubes(f, np.nan)
+        mc.isosurface(f, np.nan)
     with pytest.raises(TypeError, match="level must be a real number"):
-        mc.marching_cubes(f, "0.5")
+        mc.isosurface(f, "0.5")
     with pytest.raises(ValueError, match="method"):
-        mc.marching_cubes(f, method="lewiner")
+        mc.isosurface(f, method="lewiner")      # scikit-image's name: the drop-in's only
     with pytest.raises(ValueError, match="method"):
         mc.case_table(method="fast")
     with pytest.raises(ValueError, match="case must be from 0 to 255"):
@@ -564,10 +564,7 @@ def test_decider_matches_the_bilinear_interpolant():
         case = sum(int(values[c] > 0) << c for c in range(8))
         if not mc.ambiguous_faces(case):
             continue
-        block = values[[c for c in range(8)]].reshape(2, 2, 2, order="F")
-        flat = block.reshape(-1)
-        strides = np.array([4, 2, 1])
-        mask = mc._decider_masks(flat, 0.0, np.array([0]), np.array([case]), strides)[0]
+        mask = int(mc.decider_joins(values[None])[0] @ (1 << np.arange(6)))
         u, v = np.meshgrid(np.linspace(0, 1, 301), np.linspace(0, 1, 301), indexing="ij")
         for face in mc.ambiguous_faces(case):
             a, b, c, d = values[mc.FACES[face]]
@@ -591,7 +588,7 @@ def test_every_case_with_random_values_gives_a_closed_surface(method):
             for c in range(8):
                 m = rng.uniform(0.1, 1.0)
                 volume[1 + (c & 1), 1 + ((c >> 1) & 1), 1 + ((c >> 2) & 1)] = m if (case >> c) & 1 else -m
-            vertices, faces = mc.marching_cubes(volume, method=method)
+            vertices, faces = mc.isosurface(volume, method=method)
             assert_closed_surface(vertices, faces)
             assert np.sign(mesh.signed_volume(vertices, faces)) == pad
 
@@ -599,19 +596,19 @@ def test_every_case_with_random_values_gives_a_closed_surface(method):
 @pytest.mark.parametrize("seed", range(4))
 def test_decider_on_complex_fields(seed):
     f = complex_field(seed)
-    vertices, faces = mc.marching_cubes(f, method="decider")
+    vertices, faces = mc.isosurface(f, method="decider")
     assert_closed_surface(vertices, faces)
     assert mesh.signed_volume(vertices, faces) > 0
     assert len(np.unique(vertices, axis=0)) == len(vertices)
     _, sk_faces, _, _ = skimage_measure.marching_cubes(f, 0.0)
     assert mesh.euler_characteristic(faces) == mesh.euler_characteristic(sk_faces)
     # the same surface for -f: the decider does not prefer a sign
-    v2, f2 = mc.marching_cubes(-f, method="decider")
+    v2, f2 = mc.isosurface(-f, method="decider")
     assert len(v2) == len(vertices) and np.allclose(np.sort(v2, axis=0), np.sort(vertices, axis=0))
     assert mesh.euler_characteristic(f2) == mesh.euler_characteristic(faces)
     assert mesh.signed_volume(v2, f2) < 0
     # the resolved table is closed too, but its topology may differ here
-    assert_closed_surface(*mc.marching_cubes(f, method="resolved"))
+    assert_closed_surface(*mc.isosurface(f, method="resolved"))
 
 
 def noise_field(seed, n, sigma):
@@ -625,7 +622,7 @@ def noise_field(seed, n, sigma):
 
 def test_interior_ambiguity_table():
     """The cells listed by interior_ambiguous_cells, case by case and face choice by choice."""
-    table = mc._interior_table()
+    table = mc.interior_table()
     classes = mc.case_classes(reflections=False, complement=True)
     number = {int(classes.labels[r]): i for i, r in enumerate(mc.LORENSEN_CLINE_CASES)}
     flagged_classes = set()
@@ -696,10 +693,9 @@ def test_interior_joins_agree_with_brute_force():
         volume = cell_volume(v, -10.0)
         case = int((v > 0) @ (1 << np.arange(8)))
         faces = mc.ambiguous_faces(case)
-        masks = mc._decider_masks(volume.reshape(-1), 0.0, np.array([21]),
-                                  np.array([case], dtype=np.uint8), np.array([16, 4, 1]))
-        joined = frozenset(f for f in faces if masks[0] >> f & 1)
-        patch = mc._surface_patches(case, joined)
+        joins = mc.decider_joins(v[None])[0]
+        joined = frozenset(f for f in faces if joins[f])
+        patch = mc.surface_patches(case, joined)
         tube = len(mc.tunnel_cells(volume)) == 1
         truth = trilinear_components(v)
         surface = patch[:, None] == patch[None, :]
@@ -718,7 +714,7 @@ def test_tube_entries_are_annuli_between_two_polygons():
     """Every tube of the table, as a little mesh of its own: oriented, manifold,
     each polygon side once and every other edge twice, Euler characteristic
     (number of polygons) - 2, the ring's edges only inside the cell."""
-    codes, entries = mc._tunnel_table()
+    codes, entries = mc.tunnel_table()
     assert len(codes) == len(np.unique(codes)) > 100
     for code, (triangles, ring) in zip(codes, entries):
         key, a, b = code // 64, code % 64 // 8, code % 8
@@ -736,7 +732,7 @@ def test_tube_entries_are_annuli_between_two_polygons():
         assert len(ring) >= 3 and (ring < 12).all() and set(ring.ravel()) <= set(sum(polygons, []))
         for u, v in half:       # no diagonal on a face: the next cell could use it too
             if u < 12 and v < 12 and (u, v) not in sides and (v, u) not in sides:
-                assert not mc._COFACIAL[u, v], (case, mask, a, b, u, v)
+                assert not mc.COFACIAL[u, v], (case, mask, a, b, u, v)
 
 
 @pytest.mark.parametrize("inside, tunnel", [(-0.2, True), (-1.0, False)])
@@ -752,10 +748,10 @@ def test_a_tunnel_through_a_cell(inside, tunnel):
     volume[1, 1, 1] = volume[2, 2, 2] = 1.0
     assert mc.interior_ambiguous_cells(volume).tolist() == [[1, 1, 1]]
     assert mc.tunnel_cells(volume).tolist() == ([[1, 1, 1]] if tunnel else [])
-    vertices, faces = mc.marching_cubes(volume)
+    vertices, faces = mc.isosurface(volume)
     assert_closed_surface(vertices, faces)
     assert mesh.euler_characteristic(faces) == (2 if tunnel else 4)
-    assert mesh.euler_characteristic(mc.marching_cubes(volume, method="decider")[1]) == 4
+    assert mesh.euler_characteristic(mc.isosurface(volume, method="decider")[1]) == 4
     _, sk_faces, _, _ = skimage_measure.marching_cubes(volume, 0.0)
     assert mesh.euler_characteristic(sk_faces) == (2 if tunnel else 4)
     # the ring vertices are inside the cell
@@ -804,16 +800,16 @@ def test_busy_fields_topology_of_the_trilinear_interpolant():
     """
     decider_off = sk_off = sk_differs = 0
     for name, f in busy_fields():
-        vertices, faces = mc.marching_cubes(f)
+        vertices, faces = mc.isosurface(f)
         assert_closed_surface(vertices, faces)
         chi = mesh.euler_characteristic(faces)
         for r in (2, 3):
-            assert mesh.euler_characteristic(mc.marching_cubes(refine(f, r))[1]) == chi, (name, r)
-        _, decider = mc.marching_cubes(f, method="decider")
+            assert mesh.euler_characteristic(mc.isosurface(refine(f, r))[1]) == chi, (name, r)
+        _, decider = mc.isosurface(f, method="decider")
         chi_decider = mesh.euler_characteristic(decider)
         assert chi_decider - chi == 2 * len(mc.tunnel_cells(f)), name
         decider_off += chi_decider != mesh.euler_characteristic(
-            mc.marching_cubes(refine(f, 2), method="decider")[1])
+            mc.isosurface(refine(f, 2), method="decider")[1])
         chi_sk = mesh.euler_characteristic(skimage_measure.marching_cubes(f, 0.0)[1])
         sk_differs += chi_sk != chi
         sk_off += chi_sk != mesh.euler_characteristic(
@@ -836,10 +832,10 @@ def test_smooth_random_fields_topology_like_scikit_image():
     equal = tunnels = 0
     for n, seed in itertools.product((32, 48), range(5)):
         f = noise_field(7 * n + seed, n, 3.0)
-        vertices, faces = mc.marching_cubes(f)
+        vertices, faces = mc.isosurface(f)
         assert_closed_surface(vertices, faces)
         chi = mesh.euler_characteristic(faces)
-        assert mesh.euler_characteristic(mc.marching_cubes(refine(f, 2))[1]) == chi
+        assert mesh.euler_characteristic(mc.isosurface(refine(f, 2))[1]) == chi
         chi_sk = mesh.euler_characteristic(skimage_measure.marching_cubes(f, 0.0)[1])
         if chi_sk == chi:
             equal += 1
@@ -861,14 +857,14 @@ def test_trilinear_topology_is_invariant_under_the_cube_symmetries_and_the_sign(
     """Turning or mirroring the volume, or taking (-f, -level), turns the surface;
     the tunnels found by slicing along the last axis do not depend on the axis."""
     for f in tunnelled_fields():
-        chi = mesh.euler_characteristic(mc.marching_cubes(f)[1])
+        chi = mesh.euler_characteristic(mc.isosurface(f)[1])
         n_tunnels = len(mc.tunnel_cells(f))
         for axes in itertools.permutations(range(3)):
             for flip in ((), (0,), (1, 2)):
                 g = np.ascontiguousarray(np.flip(np.transpose(f, axes), flip))
-                assert mesh.euler_characteristic(mc.marching_cubes(g)[1]) == chi, (axes, flip)
+                assert mesh.euler_characteristic(mc.isosurface(g)[1]) == chi, (axes, flip)
                 assert len(mc.tunnel_cells(g)) == n_tunnels
-        assert mesh.euler_characteristic(mc.marching_cubes(-f)[1]) == chi
+        assert mesh.euler_characteristic(mc.isosurface(-f)[1]) == chi
         assert len(mc.tunnel_cells(-f)) == n_tunnels
 
 
@@ -876,12 +872,12 @@ def test_topology_does_not_depend_on_the_scale_of_the_values():
     """The deciders' products neither overflow nor underflow: f times 2^k, from
     2^-1000 to 2^1000, gives the same faces, tunnels and triangles."""
     f = tunnelled_fields(1)[0]
-    faces = mc.marching_cubes(f)[1]
+    faces = mc.isosurface(f)[1]
     tunnels = mc.tunnel_cells(f).tolist()
     with np.errstate(all="raise"):
         for k in (-1000, -600, 600, 1000):
             g = np.ldexp(f, k)
-            assert np.array_equal(mc.marching_cubes(g)[1], faces), k
+            assert np.array_equal(mc.isosurface(g)[1], faces), k
             assert mc.tunnel_cells(g).tolist() == tunnels
 
 
@@ -912,7 +908,7 @@ def test_centre_vertices_lie_inside_their_cells():
         values = rng.uniform(0.05, 1.0, 8) * np.where(rng.random(8) < 0.5, 1, -1)
         volume = np.full((4, 4, 4), -1.0)
         volume[1:3, 1:3, 1:3] = values.reshape(2, 2, 2, order="F")
-        vertices, faces = mc.marching_cubes(volume, method="decider")
+        vertices, faces = mc.isosurface(volume, method="decider")
         p = vertices
         on_edge = (np.abs(p - np.round(p)) > 1e-9).sum(axis=1) <= 1
         if on_edge.all():
