@@ -1,12 +1,15 @@
 """Marching cubes on a 256^3 float32 sphere distance field, against scikit-image.
 
-Target (issue #5): ``surfrec_edu.marching_cubes.marching_cubes`` (its
-default, ``method="trilinear"``) at most 2 x the time of
-``skimage.measure.marching_cubes`` (its default method, Lewiner et al.) on
-the same field, both measured in this run.
+Target (issue 14): ``surfrec_edu.scans.marching_cubes.marching_cubes``, the
+drop-in (its default ``method="lewiner"``, that is the course's
+``"trilinear"``, with all four outputs: vertices, faces, normals, values),
+at most 0.5 x the time of ``skimage.measure.marching_cubes`` (its default
+method, Lewiner et al., which computes normals and values too) on the same
+field, both measured in this run. ``isosurface`` (vertices and faces only)
+is timed as well.
 
 Prints one JSON object: the median of several repetitions for each (all
-three interleaved), the ratio (also for ``method="resolved"``, informative),
+interleaved), the ratio (also for ``isosurface`` and ``method="resolved"``, informative),
 the mesh sizes, and the peak memory our call allocates beyond the input
 volume (tracemalloc, measured in a separate call so it does not slow the
 timed ones). Informative too: a busy field (Gaussian-filtered noise, 128^3,
@@ -25,7 +28,7 @@ import tracemalloc
 
 import numpy as np
 
-from surfrec_edu.scans.marching_cubes import marching_cubes
+from surfrec_edu.scans.marching_cubes import isosurface, marching_cubes
 
 
 def sphere_field(n, radius=0.7):
@@ -62,20 +65,23 @@ def main():
     field = sphere_field(args.n)
     ours = lambda: marching_cubes(field, 0.0)                # noqa: E731
     theirs = lambda: measure.marching_cubes(field, 0.0)      # noqa: E731
-    vertices, faces = ours()                                 # warm-up (builds the case table)
+    vertices, faces, _, _ = ours()                           # warm-up (builds the case table)
     sk_vertices, sk_faces, _, _ = theirs()
 
-    resolved = lambda: marching_cubes(field, 0.0, method="resolved")  # noqa: E731
+    mesh_only = lambda: isosurface(field, 0.0)                        # noqa: E731
+    resolved = lambda: isosurface(field, 0.0, method="resolved")      # noqa: E731
+    mesh_only()
     resolved()
 
     # Interleave them so that all see the same machine load.
-    ours_times, theirs_times, resolved_times = [], [], []
+    ours_times, theirs_times, resolved_times, mesh_times = [], [], [], []
     for _ in range(args.repeat):
         ours_times += median_time(ours, 1)[1]
         theirs_times += median_time(theirs, 1)[1]
+        mesh_times += median_time(mesh_only, 1)[1]
         resolved_times += median_time(resolved, 1)[1]
     t_ours, t_theirs = statistics.median(ours_times), statistics.median(theirs_times)
-    t_resolved = statistics.median(resolved_times)
+    t_resolved, t_mesh = statistics.median(resolved_times), statistics.median(mesh_times)
 
     busy = busy_field(128)
     busy_runs = {"trilinear": lambda: marching_cubes(busy, 0.0),
@@ -95,9 +101,11 @@ def main():
         "surfrec_edu_s": round(t_ours, 4),
         "skimage_s": round(t_theirs, 4),
         "ratio": round(t_ours / t_theirs, 3),
-        "target_ratio": 2.0,
-        "meets_target": t_ours <= 2.0 * t_theirs,
-        "method": "trilinear",
+        "target_ratio": 0.5,
+        "meets_target": t_ours <= 0.5 * t_theirs,
+        "method": "lewiner (the course's trilinear), with normals and values",
+        "isosurface_s": round(t_mesh, 4),
+        "isosurface_ratio": round(t_mesh / t_theirs, 3),
         "surfrec_edu_resolved_s": round(t_resolved, 4),
         "resolved_ratio": round(t_resolved / t_theirs, 3),
         "surfrec_edu_all_s": [round(t, 4) for t in ours_times],

@@ -32,6 +32,15 @@ def _check_case(case):
 
 
 def _check_volume(volume):
+    return _check_volume_range(volume)[0]
+
+
+def _check_volume_range(volume):
+    """The volume (C-ordered, float32 or float64) and its smallest and largest values.
+
+    NaN propagates into the minimum and the maximum, so two reductions
+    check that every sample is finite and give the data range at once.
+    """
     volume = _as_numeric_array(volume, "volume")
     if volume.ndim != 3:
         raise ValueError(f"volume must be a 3D array, got shape {volume.shape}")
@@ -39,13 +48,15 @@ def _check_volume(volume):
         raise ValueError(f"volume must be at least 2 x 2 x 2 samples, got shape {volume.shape}")
     if not np.issubdtype(volume.dtype, np.floating) or volume.dtype == np.float16:
         volume = volume.astype(np.float64 if volume.dtype != np.float16 else np.float32)
-    if not np.isfinite(volume).all():
+    volume = np.ascontiguousarray(volume)
+    low, high = volume.min(), volume.max()
+    if not (np.isfinite(low) and np.isfinite(high)):
         bad = np.argwhere(~np.isfinite(volume))
         raise ValueError(
             f"volume contains NaN or infinite values ({len(bad)} samples, first at index "
             f"{tuple(int(i) for i in bad[0])})"
         )
-    return np.ascontiguousarray(volume)
+    return volume, low, high
 
 
 def _check_level(level, dtype):

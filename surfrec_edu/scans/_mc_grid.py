@@ -22,6 +22,7 @@ does the same for all cells at once, for speed:
 """
 
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 
@@ -88,17 +89,21 @@ def _padded_table(method):
 # --------------------------------------------------------------------------- cases, all at once
 
 
-def _shift(words, d):
-    """Words whose byte ``g`` is byte ``g + d`` of ``words`` (zeros past the end)."""
+def _shift_or(words, d, bits):
+    """``words | (words shifted by d bytes) << bits``: byte ``g`` gains byte ``g + d``."""
     q, r = divmod(int(d), 8)
-    out = np.zeros_like(words)
     n = len(words)
+    out = np.empty_like(words)
+    out[n - q:] = 0
     if r == 0:
-        out[:n - q] = words[q:]
+        np.left_shift(words[q:], np.uint64(bits), out=out[:n - q])
     else:
         low, high = np.uint64(8 * r), np.uint64(64 - 8 * r)
-        out[:n - q - 1] = (words[q:n - 1] >> low) | (words[q + 1:] << high)
-        out[n - q - 1] = words[n - 1] >> low
+        np.right_shift(words[q:], low, out=out[:n - q])
+        part = out[:n - q - 1]
+        part |= words[q + 1:] << high
+        out <<= np.uint64(bits)
+    out |= words
     return out
 
 
@@ -108,9 +113,9 @@ def _case_words(positive):
     s = np.zeros(-(-n // 8) + 1, dtype=np.uint64)
     s.view(np.uint8)[:n] = positive.reshape(-1).view(np.uint8)
     _, ny, nz = positive.shape
-    a = s | (_shift(s, ny * nz) << np.uint64(1))     # bits 0-1: axis 0
-    b = a | (_shift(a, nz) << np.uint64(2))          # bits 0-3: axes 0, 1
-    return b | (_shift(b, 1) << np.uint64(4))        # bits 0-7
+    a = _shift_or(s, ny * nz, 1)      # bits 0-1: axis 0
+    b = _shift_or(a, nz, 2)           # bits 0-3: axes 0, 1
+    return _shift_or(b, 1, 4)         # bits 0-7
 
 
 def _candidates(positive):
@@ -131,24 +136,34 @@ def _candidates(positive):
 
 
 class _Vertices:
-    """The vertex number of every crossed grid edge, and where it lies."""
+    """The vertex number of every crossed grid edge, and where it lies.
 
-    def __init__(self, positive, candidate, points, cases, coords):
-        shape = np.array(positive.shape)[:, None]
+    Also numbers the active cells (``cell_number``, by candidate row), so
+    that a cell's attributes can be found from its grid point as well.
+    """
+
+    def __init__(self, shape, candidate, points, cases, coords, inner):
+        limit = np.array(shape)[:, None] - 1
         c = cases.astype(np.int64)
         crossed = np.stack([((c ^ (c >> (1 << a))) & 1 == 1) & (coords[a] >= 0)
-                            & (coords[a] < shape[a] - 1) for a in range(3)], axis=1)
+                            & (coords[a] < limit[a]) for a in range(3)], axis=1)
         self.number = np.cumsum(crossed.reshape(-1)) - 1     # (8 w + b) * 3 + a
         which = np.flatnonzero(crossed.reshape(-1))
         self.point, self.axis = points[which // 3], which % 3
-        self.row = np.empty(-(-positive.size // 8) + 1, dtype=np.int64)
+        self.coords = coords[:, which // 3]
+        self.row = np.empty(-(-int(np.prod(shape)) // 8) + 1, dtype=np.int64)
         self.row[candidate] = np.arange(len(candidate))
+        self.cell_number = np.cumsum(inner) - 1
         self.count = len(which)
 
     def of(self, point, axis):
         """Vertex numbers of the edges along ``axis`` starting at ``point``."""
         row = self.row[point >> 3] * 8 + (point & 7)
         return self.number[row * 3 + axis]
+
+    def cell(self, point):
+        """Active-cell numbers of the cells with corner 0 at ``point`` (active ones)."""
+        return self.cell_number[self.row[point >> 3] * 8 + (point & 7)]
 
 
 # --------------------------------------------------------------------------- choices per cell
@@ -201,12 +216,12 @@ def _tunnel_keys(flat, level, base, key, strides):
 
 
 def _active(volume, level, positive):
-    """``(case_of, base, key_inputs)`` of the active cells, from the candidates."""
+    """``(found, case_of, base)``: the candidates, and the active cells' cases and corners 0."""
     candidate, points, cases, coords = _candidates(positive)
     shape = np.array(volume.shape)[:, None]
     inner = ((cases - np.uint8(1)) < 254) & (coords >= 0).all(axis=0) & \
         (coords < shape - 1).all(axis=0)
-    return (candidate, points, cases, coords), cases[inner], points[inner]
+    return (candidate, points, cases, coords, inner), cases[inner], points[inner]
 
 
 def _keys(volume, level, method, case_of, base):
@@ -231,6 +246,25 @@ def _triangles(key, counts, table):
     return cell, table[key[cell], slot]
 
 
+_CROSSED = np.array([[(case >> int(a) & 1) != (case >> int(b) & 1) for a, b in EDGES]
+                     for case in range(256)])
+
+
+def _cell_vertices(vertices, case_of, base, strides):
+    """``(c, 12)``: the vertex on each cube edge of each active cell, -1 if none.
+
+    Column ``e`` holds every vertex at most once: the four cells around a
+    grid edge see it as four different cube edges.
+    """
+    numbers = np.full((len(base), 12), -1, dtype=np.int64)
+    crossed = _CROSSED[case_of]
+    start = CORNERS[EDGES[:, 0]] @ strides
+    for e in range(12):
+        cells = np.flatnonzero(crossed[:, e])
+        numbers[cells, e] = vertices.of(base[cells] + start[e], e // 4)
+    return numbers
+
+
 def _edge_vertices(vertices, base, cube_edges, strides):
     """Vertex numbers of cube edges ``cube_edges`` of cells ``base`` (any shape)."""
     start = (CORNERS[EDGES[:, 0]] @ strides)[cube_edges % 12]
@@ -243,9 +277,10 @@ def _positions(volume, level, vertices):
     strides = _strides(volume.shape)
     v0 = flat[vertices.point].astype(np.float64)
     v1 = flat[vertices.point + strides[vertices.axis]].astype(np.float64)
-    grid = np.array(np.unravel_index(vertices.point, volume.shape), dtype=np.float64).T
-    grid[np.arange(len(grid)), vertices.axis] += (float(level) - v0) / (v1 - v0)
-    return grid
+    grid = vertices.coords.T.astype(np.float64)
+    t = (float(level) - v0) / (v1 - v0)
+    grid[np.arange(len(grid)), vertices.axis] += t
+    return grid, t
 
 
 def _inner_positions(grid, vertices, base, key, inside, ids, strides):
@@ -269,21 +304,93 @@ def _extract(volume, level, method):
     """
     positive = volume > level
     found, case_of, base = _active(volume, level, positive)
-    vertices = _Vertices(positive, *found)
+    vertices = _Vertices(volume.shape, *found)
     strides = _strides(volume.shape)
     table, counts, inside = _padded_table(method)
     key = _keys(volume, level, method, case_of, base)
     cell, cube_edges = _triangles(key, counts, table)
-    faces = _edge_vertices(vertices, base[cell][:, None], cube_edges, strides)
-    grid = _positions(volume, level, vertices)
+    numbers = _cell_vertices(vertices, case_of, base, strides)
+    faces = numbers.reshape(-1)[cell[:, None] * 12 + np.minimum(cube_edges, 11)]
+    grid, t = _positions(volume, level, vertices)
     row, col = np.nonzero(cube_edges >= CENTRE)
+    inner_cells = np.zeros(0, dtype=np.int64)
     if len(row):            # vertices inside cells, numbered after the edges'
         ids = (cube_edges[row, col] - CENTRE) * len(base) + cell[row]
         ids, number = np.unique(ids, return_inverse=True)
         faces[row, col] = vertices.count + number
         inner = _inner_positions(grid, vertices, base, key, inside, ids, strides)
         grid = np.concatenate([grid, inner])
-    return grid, faces, cell, base, vertices.count
+        inner_cells = ids % len(base)
+    return _Mesh(grid, faces, cell, base, vertices, t, inner_cells, numbers)
+
+
+class _Mesh(NamedTuple):
+    """What :func:`_extract` finds (grid units; faces toward increasing values)."""
+
+    grid: np.ndarray          # (n, 3) vertex positions, edge vertices first
+    faces: np.ndarray         # (m, 3)
+    cell: np.ndarray          # (m,) each face's active cell
+    base: np.ndarray          # (c,) flat grid index of each active cell's corner 0
+    vertices: _Vertices       # the edge vertices' numbering
+    t: np.ndarray             # (e,) each edge vertex's parameter along its edge
+    inner_cells: np.ndarray   # (n - e,) the active cell of each vertex inside a cell
+    numbers: np.ndarray       # (c, 12) the vertex on each cube edge of each cell, or -1
+
+
+def _gradients(volume, vertices, t):
+    """The gradient (central differences, one-sided at the volume's faces)
+    at each edge vertex, linear along its edge; grid units, shape (e, 3)."""
+    flat, shape = volume.reshape(-1), np.array(volume.shape)
+    strides = _strides(volume.shape)
+    far = vertices.coords.copy()
+    far[vertices.axis, np.arange(vertices.count)] += 1
+    inside = ((vertices.coords >= 1) & (far <= shape[:, None] - 2)).all(axis=0)
+    gradient = np.empty((vertices.count, 3), dtype=volume.dtype)
+    rows = np.flatnonzero(inside)       # most: central differences, no checks
+    p = vertices.point[rows]
+    q = p + strides[vertices.axis[rows]]
+    w = t[rows].astype(volume.dtype)
+    for a in range(3):
+        s = strides[a]
+        gradient[rows, a] = 0.5 * ((1 - w) * (flat[p + s] - flat[p - s])
+                                   + w * (flat[q + s] - flat[q - s]))
+    rows = np.flatnonzero(~inside)      # at the volume's faces: one-sided too
+    ends = ((vertices.point[rows], vertices.coords[:, rows], 1.0 - t[rows]),
+            (vertices.point[rows] + strides[vertices.axis[rows]], far[:, rows], t[rows]))
+    for a in range(3):
+        total = np.zeros(len(rows))
+        for point, coords, weight in ends:
+            up, down = coords[a] < shape[a] - 1, coords[a] > 0
+            step = flat[point + up * strides[a]].astype(np.float64) \
+                - flat[point - down * strides[a]]
+            total += weight * step / (up.astype(np.float64) + down)
+        gradient[rows, a] = total
+    return gradient
+
+
+def _spreads(volume, base):
+    """Max minus min of each cell's eight corner values."""
+    flat, offsets = volume.reshape(-1), CORNERS @ _strides(volume.shape)
+    low = high = flat[base]
+    for offset in offsets[1:]:
+        sample = flat[base + offset]
+        low, high = np.minimum(low, sample), np.maximum(high, sample)
+    return (high - low).astype(np.float32)
+
+
+def _edge_values(volume, mesh, used):
+    """Per edge vertex, the largest spread of the used cells around its edge."""
+    spread = np.where(used, _spreads(volume, mesh.base), np.float32(0))
+    values = np.zeros(mesh.vertices.count, dtype=np.float32)
+    for e in range(12):             # no vertex twice in one column
+        column = mesh.numbers[:, e]
+        cells = np.flatnonzero(column >= 0)
+        ids = column[cells]
+        values[ids] = np.maximum(values[ids], spread[cells])
+    return values
+
+
+
 
 
 def _cube_indices(positive):

@@ -102,14 +102,16 @@ References
 
 import numpy as np
 
-from ._mc_checks import METHODS, _check_level, _check_method, _check_triple, _check_volume
+from ._mc_checks import (METHODS, _check_level, _check_method, _check_triple, _check_volume,
+                         _check_volume_range)
 from ._mc_grid import _corner_indices, _decided_cells, _extract, _tunnel_cells
 from .marching_cubes_skimage import marching_cubes
 from .marching_cubes_tables import (CENTRE, COFACIAL, CORNERS, EDGE_MIDPOINTS, EDGES, FACES,
                                     LORENSEN_CLINE_CASES, CaseClasses, Symmetries,
                                     ambiguous_faces, burnside_count, case_classes,
                                     case_polygons, case_table, case_triangles, cube_symmetries,
-                                    decider_joins, decider_table, derive_table,
+                                    decider_joins, decider_table, decider_triangles,
+                                    derive_table,
                                     face_choices, face_segments, fill_polygon,
                                     transform_cases, triangulate_case, triangulate_polygon)
 from .marching_cubes_tunnels import (interior_joins, interior_table, surface_patches,
@@ -121,7 +123,7 @@ __all__ = [
     "METHODS", "Symmetries", "CaseClasses", "cube_symmetries", "transform_cases",
     "case_classes", "burnside_count", "ambiguous_faces", "face_choices", "face_segments",
     "case_polygons", "triangulate_polygon", "fill_polygon", "triangulate_case",
-    "derive_table", "case_table", "case_triangles", "decider_table", "decider_joins", "surface_patches",
+    "derive_table", "case_table", "case_triangles", "decider_triangles", "decider_table", "decider_joins", "surface_patches",
     "tunnel_triangles", "tunnel_ring", "tunnel_table", "interior_joins", "interior_table",
     "cube_indices", "interior_ambiguous_cells", "tunnel_cells", "cell_triangles",
     "textbook_marching_cubes", "isosurface", "marching_cubes", "resample_trilinear",
@@ -245,20 +247,24 @@ def tunnel_cells(volume, level=0.0):
     return _corner_indices(cells, volume.shape)
 
 
-def cell_triangles(values, method="trilinear"):
-    """Table lookup for one cell: its triangles, from its eight values.
+def cell_triangles(case, joined=(), interior=(-1, -1), *, method="trilinear"):
+    """Table lookup for one cell: its triangles, given the decisions on its values.
 
-    The case index picks the table entry; with ``"decider"`` the
-    asymptotic decider chooses on the ambiguous faces
-    (:func:`decider_joins`), and with ``"trilinear"`` the slices of the
-    cell decide whether its inside joins two patches by a tube
-    (:func:`interior_joins`).
+    With ``"resolved"`` and ``"naive"`` the case alone picks the entry of
+    :func:`case_table`. With ``"decider"``, the faces on which the
+    asymptotic decider joined the positive corners (:func:`decider_joins`)
+    pick one of :func:`decider_table`; with ``"trilinear"``, if the slices
+    of the cell joined two corners (:func:`interior_joins`) that lie in
+    different patches of the cube's surface, a tube joins them.
 
     Parameters
     ----------
-    values : array_like, shape (8,)
-        The cell's corner values minus the level (corner ``c`` at
-        ``CORNERS[c]``).
+    case : int
+        0 to 255.
+    joined : iterable of int, optional
+        The faces on which the decider joins the positive corners.
+    interior : (int, int), optional
+        Two corners the inside of the cell joins, or ``(-1, -1)``.
     method : {"trilinear", "decider", "resolved", "naive"}, optional
         As :func:`isosurface`.
 
@@ -273,24 +279,22 @@ def cell_triangles(values, method="trilinear"):
 
     Examples
     --------
-    >>> cell_triangles(np.array([1.0, -1, -1, -1, -1, -1, -1, -1]))[0].tolist()
+    >>> cell_triangles(1)[0].tolist()
     [[0, 8, 4]]
     """
-    values = np.asarray(values, dtype=np.float64)
-    case = int((values > 0) @ (1 << np.arange(8)))
     if method in ("resolved", "naive"):
         return case_triangles(case, method=method), {}
-    joined = np.flatnonzero(decider_joins(values[None])[0]).tolist()
-    tunnel, patch = None, surface_patches(case, joined)
-    pair = interior_joins(values[None])[0]
-    if method == "trilinear" and pair[0] >= 0 and patch[pair[0]] != patch[pair[1]]:
+    joined = list(joined)
+    patch, tunnel = surface_patches(case, joined), None
+    a, b = interior
+    if method == "trilinear" and a >= 0 and patch[a] != patch[b]:
+        tunnel = (min(patch[a], patch[b]), max(patch[a], patch[b]))
         try:
-            tunnel = tuple(sorted(patch[pair]))
-            triangles = triangulate_case(case, joined=joined, tunnel=tunnel)
+            triangles = tunnel_triangles(case, tunnel, joined=joined)
         except ValueError:              # no patch of the other sign between
             tunnel = None
     if tunnel is None:
-        triangles = triangulate_case(case, joined=joined)
+        triangles = decider_triangles(case, joined)
     around = np.unique(triangles[(triangles == CENTRE).any(axis=1)])
     inside = {CENTRE: around[around < CENTRE]} if len(around) else {}
     if tunnel is not None:
@@ -300,15 +304,16 @@ def cell_triangles(values, method="trilinear"):
 
 
 def textbook_marching_cubes(volume, level=0.0, *, method="trilinear"):
-    """Marching cubes as the theory states it: case index, table lookup, interpolate.
+    """Marching cubes as the theory says: case index, table lookup, interpolate.
 
-    Visit every cell the level set crosses (its case neither 0 nor 255);
-    look its triangles up (:func:`cell_triangles`); give every crossed grid
-    edge one vertex, shared by the cells around it, where the linear
-    interpolant along the edge equals the level. A vertex inside a cell is
-    the mean of the edge vertices :func:`cell_triangles` names. A Python
-    loop over the cells: :func:`isosurface` gives the same mesh, up to the
-    order of the vertices, for all cells at once.
+    Find the cells the level set crosses (case neither 0 nor 255); decide
+    their ambiguous faces and insides from their values, all at once; then,
+    cell by cell, look the triangles up (:func:`cell_triangles`) and give
+    every crossed grid edge one vertex, shared by the cells around it,
+    where the linear interpolant along the edge equals the level. A vertex
+    inside a cell is the mean of the edge vertices it names. A Python loop
+    over the cells: :func:`isosurface` gives the same mesh, up to the order
+    of the vertices, for all cells at once.
 
     Parameters
     ----------
@@ -339,7 +344,10 @@ def textbook_marching_cubes(volume, level=0.0, *, method="trilinear"):
     volume = _check_volume(volume).astype(np.float64)
     level = float(_check_level(level, volume.dtype))
     method = _check_method(method)
-    cases = cube_indices(volume, level)                    # 1. case index
+    cases = cube_indices(volume, level)                     # 1. case index
+    cells = np.argwhere((cases != 0) & (cases != 255))
+    values = volume[tuple(np.moveaxis(cells[:, None] + CORNERS, 2, 0))] - level
+    joins, interior = decider_joins(values), interior_joins(values)
     points, faces, number = [], [], {}
 
     def vertex(key, position):
@@ -348,25 +356,26 @@ def textbook_marching_cubes(volume, level=0.0, *, method="trilinear"):
             points.append(position)
         return number[key]
 
-    def on_edge(cell, edge):                               # 3. interpolate
+    def on_edge(cell, edge):                                # 3. interpolate
         a, b = cell + CORNERS[EDGES[edge]]
-        fa, fb = volume[tuple(a)], volume[tuple(b)]
-        t = (level - fa) / (fb - fa)
+        t = (level - volume[tuple(a)]) / (volume[tuple(b)] - volume[tuple(a)])
         return vertex((tuple(a), tuple(b)), a + t * (b - a))
 
-    for cell in np.argwhere((cases != 0) & (cases != 255)):
-        values = volume[tuple((cell + CORNERS).T)] - level
-        triangles, inside = cell_triangles(values, method)  # 2. table lookup
+    for cell, joined, pair in zip(cells, joins, interior):
+        case = int(cases[tuple(cell)])                       # 2. table lookup
+        triangles, inside = cell_triangles(case, np.flatnonzero(joined), pair,
+                                           method=method)
+        for label in np.unique(triangles):
+            if label < CENTRE:
+                on_edge(cell, label)
+            else:                           # inside the cell: a mean
+                ends = [points[on_edge(cell, e)] for e in inside[label]]
+                vertex((tuple(cell), label), np.mean(ends, axis=0))
         for triangle in triangles:
-            face = []
-            for label in triangle:
-                if label < CENTRE:
-                    face.append(on_edge(cell, label))
-                else:                       # inside the cell: the mean
-                    ids = [on_edge(cell, e) for e in inside[label]]
-                    mean = np.mean([points[i] for i in ids], axis=0)
-                    face.append(vertex((tuple(cell), label), mean))
-            faces.append(face)
+            ends = [tuple(map(tuple, cell + CORNERS[EDGES[t % 12]]))
+                    for t in triangle]
+            faces.append([number[(tuple(cell), t) if t >= CENTRE else end]
+                          for t, end in zip(triangle, ends)])
     return (np.array(points, dtype=np.float64).reshape(-1, 3),
             np.array(faces, dtype=np.int64).reshape(-1, 3))
 
@@ -454,12 +463,12 @@ def isosurface(volume, level=0.0, *, spacing=(1.0, 1.0, 1.0),
     >>> bool(np.allclose(np.linalg.norm(vertices, axis=1), 0.6, atol=0.02))
     True
     """
-    volume = _check_volume(volume)
+    volume, low, high = _check_volume_range(volume)
     level = _check_level(level, volume.dtype)
     spacing = _check_triple(spacing, "spacing", positive=True)
     origin = _check_triple(origin, "origin", positive=False)
     method = _check_method(method)
-    if not volume.min() <= level < volume.max():
+    if not low <= level < high:
         return np.zeros((0, 3), dtype=np.float64), np.zeros((0, 3), dtype=np.int64)
-    grid, faces = _extract(volume, level, method)[:2]
-    return origin + spacing * grid, faces
+    mesh = _extract(volume, level, method)
+    return origin + spacing * mesh.grid, mesh.faces

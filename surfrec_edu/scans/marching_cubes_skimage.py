@@ -35,8 +35,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from ._mc_checks import _check_volume
-from ._mc_grid import _extract, _strides
+from ._mc_checks import _check_volume_range
+from ._mc_grid import _edge_values, _extract, _gradients, _spreads, _strides
 
 __all__ = ["marching_cubes", "METHOD_NAMES"]
 
@@ -52,8 +52,8 @@ def _checked(volume, level, spacing, step_size, method, mask, gradient_direction
                          f"{np.ndim(volume)} dimensions.")
     if min(np.shape(volume)) < 2:
         raise ValueError(f"Input array must be at least 2x2x2, got shape {np.shape(volume)}.")
-    volume = _check_volume(volume)
-    low, high = float(volume.min()), float(volume.max())
+    volume, low, high = _check_volume_range(volume)
+    low, high = float(low), float(high)
     if level is None:
         level = 0.5 * (low + high)
     else:
@@ -81,38 +81,22 @@ def _checked(volume, level, spacing, step_size, method, mask, gradient_direction
     if gradient_direction not in ("descent", "ascent"):
         raise ValueError(f"Incorrect input {gradient_direction!r} in `gradient_direction`, "
                          "see docstring.")
-    return volume, level, spacing, step_size, METHOD_NAMES[method], mask
+    return volume, level, high, spacing, step_size, METHOD_NAMES[method], mask
 
 
-def _edge_normals(volume, grid, spacing):
-    """Minus the gradient (central differences), interpolated along each edge."""
-    shape = np.array(volume.shape)
-    flat, strides = volume.reshape(-1), _strides(volume.shape)
-    start = np.floor(grid).astype(np.int64)
-    axis = np.argmax(grid - start, axis=1)
-    t = (grid - start)[np.arange(len(grid)), axis]
-    start = np.minimum(start, shape - 1)
-    end = start.copy()
-    end[np.arange(len(grid)), axis] += t > 0
-    gradient = np.zeros((len(grid), 3))
-    for ends, weight in ((start, 1 - t), (end, t)):
-        index = ends @ strides
-        for a in range(3):
-            lo = np.maximum(ends[:, a] - 1, 0)
-            hi = np.minimum(ends[:, a] + 1, shape[a] - 1)
-            step = flat[index + (hi - ends[:, a]) * strides[a]].astype(np.float64) \
-                - flat[index + (lo - ends[:, a]) * strides[a]]
-            gradient[:, a] += weight * step / np.maximum(hi - lo, 1) / spacing[a]
-    return -gradient
+def _normals(volume, mesh, spacing):
+    """Unit normals at the vertices, toward decreasing values (as scikit-image).
 
-
-def _normals(volume, grid, faces, n_edge, spacing):
-    """Unit normals at the vertices, toward decreasing values (as scikit-image)."""
-    normals = _edge_normals(volume, grid[:n_edge], spacing)
-    if len(grid) > n_edge:          # inside cells: the faces around, summed
-        p = grid * spacing
+    On a grid edge: minus the gradient, in world units. Inside a cell:
+    minus the sum of the area vectors of the faces around it.
+    """
+    normals = -_gradients(volume, mesh.vertices, mesh.t) / spacing
+    n_edge = mesh.vertices.count
+    if len(mesh.grid) > n_edge:
+        faces = mesh.faces[(mesh.faces >= n_edge).any(axis=1)]
+        p = mesh.grid * spacing
         cross = np.cross(p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]])
-        around = np.zeros((len(grid), 3))
+        around = np.zeros((len(mesh.grid), 3))
         for k in range(3):
             np.add.at(around, faces[:, k], cross)
         normals = np.concatenate([normals, -around[n_edge:]])
@@ -120,34 +104,67 @@ def _normals(volume, grid, faces, n_edge, spacing):
     return normals / np.where(length > 0, length, 1.0)[:, None]
 
 
-def _values(volume, faces, cell, base, n_vertices):
-    """Per vertex, the largest range of the corner values over the cells using it."""
-    offsets = np.array([[c & 1, c >> 1 & 1, c >> 2 & 1] for c in range(8)])
-    samples = volume.reshape(-1)[base[:, None] + offsets @ _strides(volume.shape)]
-    spread = (samples.max(axis=1) - samples.min(axis=1)).astype(np.float32)
-    values = np.zeros(n_vertices, dtype=np.float32)
-    np.maximum.at(values, faces.reshape(-1), np.repeat(spread[cell], 3))
-    return values
+def _values(volume, mesh, used):
+    """Per vertex, the largest spread (max - min) of the used cells around it."""
+    inner = np.where(used[mesh.inner_cells], _spreads(volume, mesh.base[mesh.inner_cells]),
+                     np.float32(0))
+    return np.concatenate([_edge_values(volume, mesh, used), inner])
 
 
 def _collapse(vertices, faces, *arrays):
-    """Remove the triangles with two coincident vertices, merging those vertices."""
+    """Remove the triangles with two coincident vertices, merging those vertices.
+
+    As scikit-image's ``allow_degenerate=False``: vertices joined by an edge
+    of zero length are merged (into the smallest index) and the triangles
+    that repeat a vertex dropped; pairs of triangles left on the same three
+    vertices are dropped too. Where a merge would pinch the surface (an edge
+    in more than two triangles: the level set itself is not a manifold at
+    such a sample), those vertices stay apart, with their zero-area
+    triangles, so that a closed manifold stays one.
+    """
     p = vertices[faces]
     same = np.stack([(p[:, i] == p[:, (i + 1) % 3]).all(axis=1) for i in range(3)], axis=1)
-    bad = same.any(axis=1)
-    if not bad.any():
+    if not same.any():
         return (vertices, faces) + arrays
     pairs = np.concatenate([faces[same[:, i]][:, [i, (i + 1) % 3]] for i in range(3)])
     n = len(vertices)
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, label = connected_components(graph, directed=False)
-    first = np.full(label.max() + 1, n, dtype=np.int64)
+    label = connected_components(graph, directed=False)[1]
+    frozen = np.zeros(label.max() + 1, dtype=bool)
+    for _ in range(8):                # unmerge the groups that pinch, until none
+        merged = _merge(faces, label, frozen)
+        pinched = _pinched(merged)
+        if not len(pinched) or frozen[label[pinched]].all():
+            break
+        frozen[label[pinched]] = True
+    return _compact(vertices, merged, *arrays)
+
+
+def _merge(faces, label, frozen):
+    """Faces after merging each group (not frozen) into its smallest vertex."""
+    n = len(label)
+    first = np.full(len(frozen), n, dtype=np.int64)
     np.minimum.at(first, label, np.arange(n))
-    target = first[label]
-    faces = target[faces[~bad]]
+    target = np.where(frozen[label], np.arange(n), first[label])
+    faces = target[faces]
     faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2])
                   & (faces[:, 0] != faces[:, 2])]
-    return _compact(vertices, faces, *arrays)
+    # back-to-back pairs of faces on the same three vertices go too
+    _, group, count = np.unique(np.sort(faces, axis=1), axis=0, return_inverse=True,
+                                return_counts=True)
+    group = group.reshape(-1)
+    order = np.argsort(group, kind="stable")
+    rank = np.empty(len(faces), dtype=np.int64)
+    rank[order] = np.arange(len(faces)) - np.repeat(np.cumsum(count) - count, count)
+    return faces[rank >= 2 * (count[group] // 2)]
+
+
+def _pinched(faces):
+    """The vertices of the edges in more than two faces."""
+    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]),
+                    axis=1)
+    unique, count = np.unique(edges, axis=0, return_counts=True)
+    return np.unique(unique[count > 2])
 
 
 def _compact(vertices, faces, *arrays):
@@ -226,32 +243,34 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0),
     >>> verts.dtype, faces.shape[1], bool(np.allclose(np.linalg.norm(normals, axis=1), 1))
     (dtype('float32'), 3, True)
     """
-    volume, level, spacing, step, method, mask = _checked(
+    volume, level, high, spacing, step, method, mask = _checked(
         volume, level, spacing, step_size, method, mask, gradient_direction)
+    scale = spacing
     if step > 1:
         volume = np.ascontiguousarray(volume[::step, ::step, ::step])
         mask = None if mask is None else mask[::step, ::step, ::step]
         spacing = spacing * step
-    if min(volume.shape) < 2 or not level < volume.max():
+    if min(volume.shape) < 2 or not level < high:
         raise RuntimeError("No surface found at the given iso value.")
     level = volume.dtype.type(level)
-    grid, faces, cell, base, n_edge = _extract(volume, level, method)
+    mesh = _extract(volume, level, method)
+    used = np.ones(len(mesh.base), dtype=bool)
+    if mask is not None:                # a cell counts where its far corner is True
+        used = mask.reshape(-1)[mesh.base + _strides(volume.shape).sum()]
+    normals = _normals(volume, mesh, spacing)
+    values = _values(volume, mesh, used)
+    grid, faces = mesh.grid, mesh.faces
     if mask is not None:
-        keep = mask.reshape(-1)[base[cell] + _strides(volume.shape).sum()]
-        grid_faces = faces[keep]
-        cell = cell[keep]
-        n_edge = int(np.count_nonzero(np.bincount(grid_faces.reshape(-1),
-                                                  minlength=len(grid))[:n_edge]))
-        grid, faces = _compact(grid, grid_faces)
+        grid, faces, normals, values = _compact(grid, faces[used[mesh.cell]], normals, values)
     if len(faces) == 0:
         raise RuntimeError("No surface found at the given iso value.")
-    normals = _normals(volume, grid, faces, n_edge, spacing)
-    values = _values(volume, faces, cell, base, len(grid))
-    verts = grid * spacing
-    if gradient_direction == "ascent":       # scikit-image's winding, both ways
-        faces = faces[:, ::-1]
+    # scikit-image's types: float32 grid positions, times a spacing in float64
+    verts = (grid * step).astype(np.float32)
+    if not np.array_equal(scale, (1, 1, 1)):
+        verts = verts * scale
+    faces = np.ascontiguousarray(faces if gradient_direction == "descent"
+                                 else faces[:, ::-1], dtype=np.int32)
+    normals = normals.astype(np.float32)
     if not allow_degenerate:
-        verts, faces, normals, values = _collapse(verts.astype(np.float32), faces,
-                                                  normals, values)
-    return (verts.astype(np.float32), np.ascontiguousarray(faces, dtype=np.int32),
-            normals.astype(np.float32), values)
+        return _collapse(verts.astype(np.float32), faces, normals, values)
+    return verts, faces, normals, values

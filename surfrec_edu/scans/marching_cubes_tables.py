@@ -36,7 +36,7 @@ __all__ = [
     "Symmetries", "CaseClasses", "cube_symmetries", "transform_cases", "case_classes",
     "burnside_count", "ambiguous_faces", "face_choices", "face_segments", "case_polygons",
     "triangulate_polygon", "fill_polygon", "triangulate_case", "derive_table", "case_table",
-    "decider_table", "decider_joins", "COFACIAL", "case_triangles",
+    "decider_table", "decider_joins", "COFACIAL", "case_triangles", "decider_triangles",
 ]
 
 # --------------------------------------------------------------------------- the cube
@@ -594,7 +594,7 @@ def _groups(method):
 
 
 def derive_table(method="resolved"):
-    """Derive the 256-entry table: one triangulation per class, moved by symmetries.
+    """Derive the 256-entry table: one triangulation per class, then symmetries.
 
     Each class representative is triangulated with the rule "separate the
     positive corners" (:func:`triangulate_case`); every other case of the
@@ -622,7 +622,8 @@ def derive_table(method="resolved"):
     [0, 1, 1, 2]
     """
     if method not in ("resolved", "naive"):
-        raise ValueError(f"method must be 'resolved' or 'naive', got {method!r}")
+        raise ValueError(f"method must be 'resolved' or 'naive', "
+                         f"got {method!r}")
     sym, classes, flips = _groups(method)
     reps = [int(r) for r in classes.representatives]
     canonical = {r: triangulate_case(r) for r in reps}
@@ -709,6 +710,30 @@ def case_triangles(case, *, method="resolved"):
     if method not in ("resolved", "naive"):
         raise ValueError(f"method must be 'resolved' or 'naive', got {method!r}")
     return _derived(method)[_check_case(case)].copy()
+
+
+def decider_triangles(case, joined=()):
+    """One entry of :func:`decider_table`: a case with the given faces joined.
+
+    Parameters
+    ----------
+    case : int
+        0 to 255.
+    joined : iterable of int, optional
+        Ambiguous faces on which the positive corners are joined.
+
+    Returns
+    -------
+    ndarray of int64, shape (k, 3)
+
+    Examples
+    --------
+    >>> len(decider_triangles(0b1001)), len(decider_triangles(0b1001, [4]))
+    (2, 4)
+    """
+    case = _check_case(case)
+    mask = sum(1 << int(f) for f in set(joined) & set(ambiguous_faces(case)))
+    return _decider_table()[64 * case + mask].copy()
 
 
 def _ambiguity_masks():
