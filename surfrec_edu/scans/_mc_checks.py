@@ -49,7 +49,11 @@ def _check_volume_range(volume):
     if not np.issubdtype(volume.dtype, np.floating) or volume.dtype == np.float16:
         volume = volume.astype(np.float64 if volume.dtype != np.float16 else np.float32)
     volume = np.ascontiguousarray(volume)
-    low, high = volume.min(), volume.max()
+    # a few planes at a time, so that the second reduction reads from cache
+    step = max(1, 2 ** 21 // max(1, volume[0].nbytes))
+    ranges = [(part.min(), part.max()) for part in
+              (volume[i:i + step] for i in range(0, len(volume), step))]
+    low, high = np.min([r[0] for r in ranges]), np.max([r[1] for r in ranges])   # NaN stays
     if not (np.isfinite(low) and np.isfinite(high)):
         bad = np.argwhere(~np.isfinite(volume))
         raise ValueError(

@@ -34,7 +34,6 @@ __all__ = []
 
 _AMBIGUITY = np.array([sum(1 << f for f in ambiguous_faces(case)) for case in range(256)],
                       dtype=np.int64)
-_ALL = np.uint64(0xFFFFFFFFFFFFFFFF)
 
 # --------------------------------------------------------------------------- tables
 
@@ -107,31 +106,62 @@ def _shift_or(words, d, bits):
     return out
 
 
-def _case_words(positive):
-    """Byte ``g``: the case of the cell with corner 0 at flat grid point ``g``."""
-    n = positive.size
-    s = np.zeros(-(-n // 8) + 1, dtype=np.uint64)
-    s.view(np.uint8)[:n] = positive.reshape(-1).view(np.uint8)
-    _, ny, nz = positive.shape
-    a = _shift_or(s, ny * nz, 1)      # bits 0-1: axis 0
+def _slab_words(volume, level, i0, i1):
+    """The case words of the grid points in planes ``i0 <= i < i1`` (``i0 % 8 == 0``).
+
+    Byte ``g`` holds the case of the cell with corner 0 at flat grid point
+    ``i0 * ny * nz + g``: the signs of planes ``i0`` to ``i1`` (one more for
+    the corners along axis 0), ORed in with three shifts.
+    """
+    _, ny, nz = volume.shape
+    plane = ny * nz
+    top = min(i1 + 1, volume.shape[0])
+    n = (top - i0) * plane
+    s = np.empty(-(-n // 8) + 1, dtype=np.uint64)
+    signs = s.view(np.bool_)
+    signs[n:] = False
+    np.greater(volume[i0:top].reshape(-1), level, out=signs[:n])   # 0 or 1
+    a = _shift_or(s, plane, 1)        # bits 0-1: axis 0
     b = _shift_or(a, nz, 2)           # bits 0-3: axes 0, 1
-    return _shift_or(b, 1, 4)         # bits 0-7
+    words = _shift_or(b, 1, 4)        # bits 0-7
+    return words[:-(-(i1 - i0) * plane // 8)]
 
 
-def _candidates(positive):
+_SLAB_BYTES = 2 ** 20
+
+
+def _slabs(shape):
+    """Plane ranges of about a megabyte each, starting at multiples of 8."""
+    step = 8 * max(1, _SLAB_BYTES // (8 * shape[1] * shape[2]))
+    return [(i, min(i + step, shape[0])) for i in range(0, shape[0], step)]
+
+
+def _case_words(volume, level):
+    """Byte ``g``: the case of the cell with corner 0 at flat grid point ``g``."""
+    return _slab_words(volume, level, 0, volume.shape[0])
+
+
+def _candidates(volume, level):
     """The grid points of the words that may hold an active cell or a crossed edge.
 
-    Returns ``(points, cases, coords)``: flat indices (sorted), their case
-    bytes, and their grid coordinates ``(3, p)``; all the points of each
-    candidate word, in word order, so point ``8 w + b`` of candidate word
-    ``w`` is row ``8 w + b``.
+    Returns ``(candidate, points, cases, coords)``: the candidate words,
+    their grid points (flat indices, sorted), case bytes and grid
+    coordinates ``(3, p)``; point ``8 w + b`` of candidate word ``w`` is
+    row ``8 w + b``. Slab by slab, so that the shifted words stay in cache.
     """
-    words = _case_words(positive)
-    candidate = np.flatnonzero((words != 0) & (words != _ALL))
-    cases = words[candidate].view(np.uint8)
+    plane = volume.shape[1] * volume.shape[2]
+    found, words = [], []
+    for i0, i1 in _slabs(volume.shape):
+        slab = _slab_words(volume, level, i0, i1)
+        slab += np.uint64(1)              # 0 -> 1 and all ones -> 0: both <= 1
+        local = np.flatnonzero(slab > 1)
+        found.append(local + i0 * plane // 8)
+        words.append(slab[local] - np.uint64(1))
+    candidate = np.concatenate(found)
+    cases = np.concatenate(words).view(np.uint8)
     points = (candidate[:, None] * 8 + np.arange(8)).reshape(-1)
-    coords = np.array(np.unravel_index(np.minimum(points, positive.size - 1), positive.shape))
-    coords[:, points >= positive.size] = -1
+    coords = np.array(np.unravel_index(np.minimum(points, volume.size - 1), volume.shape))
+    coords[:, points >= volume.size] = -1
     return candidate, points, cases, coords
 
 
@@ -215,9 +245,9 @@ def _tunnel_keys(flat, level, base, key, strides):
     return key, todo[tube]
 
 
-def _active(volume, level, positive):
+def _active(volume, level):
     """``(found, case_of, base)``: the candidates, and the active cells' cases and corners 0."""
-    candidate, points, cases, coords = _candidates(positive)
+    candidate, points, cases, coords = _candidates(volume, level)
     shape = np.array(volume.shape)[:, None]
     inner = ((cases - np.uint8(1)) < 254) & (coords >= 0).all(axis=0) & \
         (coords < shape - 1).all(axis=0)
@@ -302,8 +332,7 @@ def _extract(volume, level, method):
     corner 0 of every active cell, and how many of the vertices lie on grid
     edges (the first ones; the others are inside cells).
     """
-    positive = volume > level
-    found, case_of, base = _active(volume, level, positive)
+    found, case_of, base = _active(volume, level)
     vertices = _Vertices(volume.shape, *found)
     strides = _strides(volume.shape)
     table, counts, inside = _padded_table(method)
@@ -344,16 +373,16 @@ def _gradients(volume, vertices, t):
     strides = _strides(volume.shape)
     far = vertices.coords.copy()
     far[vertices.axis, np.arange(vertices.count)] += 1
-    inside = ((vertices.coords >= 1) & (far <= shape[:, None] - 2)).all(axis=0)
+    inside = (vertices.coords.min(axis=0) >= 1) & \
+        ((far - (shape[:, None] - 2)).max(axis=0) <= 0)
     gradient = np.empty((vertices.count, 3), dtype=volume.dtype)
     rows = np.flatnonzero(inside)       # most: central differences, no checks
     p = vertices.point[rows]
     q = p + strides[vertices.axis[rows]]
     w = t[rows].astype(volume.dtype)
-    for a in range(3):
-        s = strides[a]
-        gradient[rows, a] = 0.5 * ((1 - w) * (flat[p + s] - flat[p - s])
-                                   + w * (flat[q + s] - flat[q - s]))
+    gradient[rows] = np.stack([(1 - w) * (flat[p + s] - flat[p - s])
+                               + w * (flat[q + s] - flat[q - s]) for s in strides], axis=1)
+    gradient[rows] *= 0.5
     rows = np.flatnonzero(~inside)      # at the volume's faces: one-sided too
     ends = ((vertices.point[rows], vertices.coords[:, rows], 1.0 - t[rows]),
             (vertices.point[rows] + strides[vertices.axis[rows]], far[:, rows], t[rows]))
@@ -382,21 +411,23 @@ def _edge_values(volume, mesh, used):
     """Per edge vertex, the largest spread of the used cells around its edge."""
     spread = np.where(used, _spreads(volume, mesh.base), np.float32(0))
     values = np.zeros(mesh.vertices.count, dtype=np.float32)
-    for e in range(12):             # no vertex twice in one column
-        column = mesh.numbers[:, e]
-        cells = np.flatnonzero(column >= 0)
-        ids = column[cells]
-        values[ids] = np.maximum(values[ids], spread[cells])
+    spread3 = np.repeat(spread, 3)
+    for r in range(4):              # cube edges r, 4 + r, 8 + r: no vertex twice
+        ids = mesh.numbers[:, r::4].reshape(-1)
+        rows = np.flatnonzero(ids >= 0)
+        ids = ids[rows]
+        values[ids] = np.maximum(values[ids], spread3[rows])
     return values
 
 
 
 
 
-def _cube_indices(positive):
+
+def _cube_indices(volume, level):
     """The case index of every cell, shape ``(nx - 1, ny - 1, nz - 1)``."""
-    nx, ny, nz = positive.shape
-    cases = _case_words(positive).view(np.uint8)[:positive.size].reshape(nx, ny, nz)
+    nx, ny, nz = volume.shape
+    cases = _case_words(volume, level).view(np.uint8)[:volume.size].reshape(nx, ny, nz)
     return cases[:-1, :-1, :-1]
 
 
@@ -407,8 +438,7 @@ def _corner_indices(base, shape):
 
 def _decided_cells(volume, level):
     """``(key, base)``: decided table keys and corner 0 of every active cell."""
-    positive = volume > level
-    _, case_of, base = _active(volume, level, positive)
+    _, case_of, base = _active(volume, level)
     strides = _strides(volume.shape)
     return _decided_keys(volume.reshape(-1), level, case_of, base, strides), base, strides
 

@@ -339,7 +339,7 @@ def textbook_marching_cubes(volume, level=0.0, *, method="trilinear"):
     >>> cube = -np.ones((2, 2, 2)); cube[0, 0, 0] = 1.0
     >>> vertices, faces = textbook_marching_cubes(cube)
     >>> vertices.tolist(), faces.tolist()
-    ([[0.5, 0.0, 0.0], [0.0, 0.0, 0.5], [0.0, 0.5, 0.0]], [[0, 1, 2]])
+    ([[0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5]], [[0, 2, 1]])
     """
     volume = _check_volume(volume).astype(np.float64)
     level = float(_check_level(level, volume.dtype))

@@ -191,4 +191,20 @@ def test_fast_case_index_is_the_definition():
     for shape in [(2, 2, 2), (3, 5, 7), (9, 8, 17), (16, 16, 16), (5, 33, 3)]:
         volume = rng.normal(size=shape)
         readable = mc.cube_indices(volume, 0.1)
-        assert np.array_equal(_mc_grid._cube_indices(volume > 0.1), readable)
+        assert np.array_equal(_mc_grid._cube_indices(volume, 0.1), readable)
+
+
+def test_slab_by_slab_candidates_find_every_cell(monkeypatch):
+    """Slabs of 8 planes (odd plane sizes too): the same mesh as in one slab."""
+    rng = np.random.default_rng(12)
+    field = ndimage.gaussian_filter(rng.normal(size=(37, 23, 19)), 1.5).astype(np.float32)
+    whole = mc.isosurface(field, 0.0)
+    monkeypatch.setattr(_mc_grid, "_SLAB_BYTES", 64)
+    assert len(_mc_grid._slabs(field.shape)) == 5
+    vertices, faces = mc.isosurface(field, 0.0)
+    assert np.array_equal(vertices, whole[0]) and np.array_equal(faces, whole[1])
+    crossed = sum(int(np.count_nonzero(np.diff(field > 0, axis=a))) for a in range(3))
+    assert len(vertices) >= crossed
+    sk_verts = measure.marching_cubes(field, 0.0)[0]
+    gap = cKDTree(vertices).query(sk_verts)[0]
+    assert np.mean(gap < 1e-4) > 0.999
