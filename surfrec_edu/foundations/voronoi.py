@@ -27,12 +27,14 @@ References
 from typing import NamedTuple
 
 import numpy as np
-from scipy.spatial import ConvexHull, Delaunay, QhullError, cKDTree
+from scipy.spatial import ConvexHull, Delaunay, cKDTree
 
 from .._validation import _as_index_array, as_delaunay_input, as_points
+from . import _qhull
 
 __all__ = [
     "delaunay",
+    "convex_hull",
     "circumspheres",
     "circumcenters",
     "circumradii",
@@ -49,30 +51,28 @@ __all__ = [
     "delaunay_by_lifting",
     "empty_circumsphere_violations",
 ]
-
-#: :func:`delaunay` refuses points whose bounding box lies farther from the
-#: origin than this many times its own diagonal: Qhull's answer would not be
-#: Delaunay (see the Notes there).
-MAX_OFFSET_RATIO = 10.0
-
-
 # ----------------------------------------------------------------- Qhull entry
 
 
 def delaunay(points, *, qhull_options=None):
     """The Delaunay triangulation of 2D or 3D points, checked.
 
-    A thin, careful wrapper of ``scipy.spatial.Delaunay`` (Qhull [3]_). The
-    input is checked first, Qhull's own errors become a ``ValueError`` naming
-    the problem, and the result is checked too: Qhull may silently leave
-    points out of the triangulation (it calls them *coplanar*), which would
-    make every algorithm built on it quietly wrong.
+    A careful wrapper of ``scipy.spatial.Delaunay`` (Qhull [3]_), and with
+    :func:`convex_hull` the package's only way into Qhull. The input is
+    checked first; Qhull then triangulates the points mapped onto a box of
+    unit size centred at the origin (a translation and a scaling by a power
+    of two: the triangulation does not change, and Qhull's arithmetic works
+    where it is most precise); Qhull's own errors become a ``ValueError``
+    naming the problem, and the result is checked too: Qhull may silently
+    leave points out of the triangulation (it calls them *coplanar*), which
+    would make every algorithm built on it quietly wrong.
 
     Parameters
     ----------
     points : array_like, shape (n, d)
         The sites, d = 2 or 3: finite, distinct, not all collinear (2D) or
-        coplanar (3D), at least d + 1 of them.
+        coplanar (3D), at least d + 1 of them. Any position and scale (from
+        about 1e-300 to 1e300).
     qhull_options : str, optional
         Passed to Qhull; SciPy's default ``"Qbb Qc Qz Q12"`` when omitted.
         ``"QJ"`` (joggle) perturbs the input so that Qhull never meets a
@@ -82,9 +82,14 @@ def delaunay(points, *, qhull_options=None):
     Returns
     -------
     tri : scipy.spatial.Delaunay
-        Every input point is a vertex of some simplex. ``tri.simplices`` has
-        shape ``(m, d + 1)``; ``tri.neighbors[s, j]`` is the simplex across
-        the facet opposite vertex ``j`` of simplex ``s`` (-1 on the hull).
+        Every input point is a vertex of some simplex. ``tri.points`` are
+        the input coordinates; ``tri.simplices`` has shape ``(m, d + 1)``;
+        ``tri.neighbors[s, j]`` is the simplex across the facet opposite
+        vertex ``j`` of simplex ``s`` (-1 on the hull); ``find_simplex`` and
+        ``transform`` work in the input coordinates. The lifted-hull
+        attributes (``equations``, ``paraboloid_scale``,
+        ``paraboloid_shift``, ``lift_points``, ``plane_distance``) describe
+        the unit-box coordinates Qhull saw.
         Without general position (five or more cospherical points in 3D, as
         on a grid) some simplices may be flat, of zero volume: Qhull cuts each
         Delaunay cell with too many vertices into simplices and may leave flat
@@ -98,10 +103,9 @@ def delaunay(points, *, qhull_options=None):
     ValueError
         If the input has the wrong shape, NaN or infinite values, fewer than
         d + 1 points, duplicate points, or lies in a line or plane; if the
-        points lie so far from the origin compared with their spread that
-        Qhull's arithmetic cannot resolve them (translate them first); if
-        Qhull fails; or if Qhull left some points out (near-duplicates,
-        typically).
+        points' spread is so small compared with their distance from the
+        origin that their coordinates cannot resolve them; if Qhull fails;
+        or if Qhull left some points out (near-duplicates, typically).
 
     Notes
     -----
@@ -109,12 +113,10 @@ def delaunay(points, *, qhull_options=None):
     lifted to the paraboloid :math:`x_{d+1} = |x|^2` (see :func:`lift`). For
     points at distance :math:`R` from the origin and spacing :math:`h` the
     lifted coordinates are about :math:`R^2` while the decisions depend on
-    differences of order :math:`h^2`; once :math:`R` is a few hundred times
-    the points' extent, Qhull returns triangulations that are not Delaunay,
-    and from about :math:`10^5` times it drops points. The triangulation does
-    not change under translation, so this function refuses such input
-    (offset above ``MAX_OFFSET_RATIO`` times the bounding-box diagonal) and
-    asks for ``points - points.mean(axis=0)`` instead.
+    differences of order :math:`h^2`: far from the origin Qhull returns
+    triangulations that are not Delaunay, or drops points; at coordinates
+    near 1e150 the lifted coordinates near 1e300 overflow Qhull's arithmetic
+    and crash the process. The unit box avoids all three.
 
     Examples
     --------
@@ -123,26 +125,9 @@ def delaunay(points, *, qhull_options=None):
     (2, 3)
     """
     points = as_delaunay_input(points)
-    n, d = points.shape
-    low, high = points.min(axis=0), points.max(axis=0)
-    offset = np.linalg.norm((low + high) / 2)
-    size = np.linalg.norm(high - low)
-    if offset > MAX_OFFSET_RATIO * size:
-        raise ValueError(
-            "points lie far from the origin compared with their spread "
-            f"(the centre of their bounding box is {offset / size:.1e} "
-            "times its diagonal away): Qhull would lose the digits that "
-            "decide the triangulation. Translate them first, e.g. "
-            "points - points.mean(axis=0); the Delaunay triangulation "
-            "does not change under translation"
-        )
-    try:
-        tri = Delaunay(points, qhull_options=qhull_options)
-    except QhullError as error:
-        summary = " ".join(str(error).split("\n", 2)[:2]).strip()
-        raise ValueError(
-            f"Qhull could not triangulate the {n} points: {summary}"
-        ) from None
+    box = _qhull.unit_box(points)
+    tri = _qhull.run(Delaunay, points, box, qhull_options=qhull_options)
+    n = len(points)
     used = np.zeros(n, dtype=bool)
     used[tri.simplices.ravel()] = True
     if not used.all():
@@ -157,6 +142,55 @@ def delaunay(points, *, qhull_options=None):
     return tri
 
 
+def convex_hull(points, *, qhull_options=None):
+    """The convex hull of 2D, 3D or 4D points, through Qhull in a unit box.
+
+    ``scipy.spatial.ConvexHull`` of the points mapped onto a box of unit
+    size centred at the origin, as in :func:`delaunay`; the answer is given
+    back in the caller's coordinates.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, d)
+        d = 2, 3 or 4 (4 for lifted 3D points): finite, at least d + 1 of
+        them, not all in one hyperplane. Any position and scale.
+    qhull_options : str, optional
+        Passed to Qhull (SciPy's default ``"Qbb Qc"`` plus ``"Qx"`` from 5D
+        when omitted).
+
+    Returns
+    -------
+    hull : scipy.spatial.ConvexHull
+        ``hull.points`` are the input coordinates; ``simplices``,
+        ``neighbors``, ``vertices`` and ``coplanar`` index them;
+        ``hull.equations`` rows ``[normal, offset]`` hold unit outward
+        normals with ``normal . x + offset = 0`` on the facet, for ``x`` in
+        the input coordinates; ``volume`` and ``area`` are in the input's
+        units (``inf`` where they overflow).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For malformed or non-finite input, too few points, points whose
+        coordinates cannot resolve them (see :func:`delaunay`), or when
+        Qhull fails (for example all points in one hyperplane).
+
+    Examples
+    --------
+    >>> hull = convex_hull([[0, 0], [1, 0], [0, 1], [0.2, 0.2]])
+    >>> sorted(hull.vertices.tolist())
+    [0, 1, 2]
+    """
+    points = as_points(points, dim=(2, 3, 4))
+    d = points.shape[1]
+    if len(points) < d + 1:
+        raise ValueError(f"points needs at least {d + 1} points for a "
+                         f"{d}D convex hull, got {len(points)}")
+    box = _qhull.unit_box(points)
+    return _qhull.run(ConvexHull, points, box, qhull_options=qhull_options,
+                      what="build the convex hull of")
+
+
 # --------------------------------------------------------------- circumspheres
 
 
@@ -165,6 +199,37 @@ def _as_simplices(points, simplices):
     d = points.shape[1]
     simplices = _as_index_array(simplices, d + 1, "simplices", len(points))
     return points, simplices
+
+
+
+def _unit_edges(edges):
+    """Each simplex's edge vectors (m, d, d) scaled by a power of two to ~1.
+
+    Returns the scaled edges and the exponents (m,): scaling by powers of two
+    is exact, and keeps the squares and products of the closed form from
+    overflowing (coordinates near 1e300) or underflowing (near 1e-300).
+    """
+    largest = np.abs(edges).max(axis=(1, 2)) if edges.size else np.zeros(0)
+    exponent = np.frexp(largest)[1]
+    with np.errstate(under="ignore"):
+        return np.ldexp(edges, -exponent[:, None, None]), exponent
+
+
+def _rescale(x, exponent):
+    """``x * 2**exponent`` row by row; overflow gives ``inf`` quietly."""
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        return np.ldexp(x, exponent[:, None])
+
+
+def _norms(vectors):
+    """Euclidean row norms that neither overflow nor underflow."""
+    if vectors.size == 0:
+        return np.zeros(len(vectors))
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        largest = np.abs(vectors).max(axis=1)
+        safe = np.where(np.isfinite(largest) & (largest > 0), largest, 1.0)
+        norms = safe * np.linalg.norm(vectors / safe[:, None], axis=1)
+    return np.where(np.isfinite(largest) & (largest > 0), norms, largest)
 
 
 def circumspheres(points, simplices):
@@ -221,7 +286,7 @@ def circumspheres(points, simplices):
     d = points.shape[1]
     corners = points[simplices]                  # (m, d + 1, d)
     origin = corners[:, 0]
-    edges = corners[:, 1:] - origin[:, None, :]  # (m, d, d): a, b (, c)
+    edges, exponent = _unit_edges(corners[:, 1:] - origin[:, None, :])
     squared = np.einsum("mij,mij->mi", edges, edges)  # |a|^2, |b|^2, ...
     if d == 2:
         a, b = edges[:, 0], edges[:, 1]
@@ -240,7 +305,8 @@ def circumspheres(points, simplices):
     with np.errstate(divide="ignore", invalid="ignore"):
         offsets = numerator / np.where(flat, 1.0, denominator)[:, None]
     offsets[flat] = np.nan
-    radii = np.linalg.norm(offsets, axis=1)
+    offsets = _rescale(offsets, exponent)        # back to the input's units
+    radii = _norms(offsets)
     radii[flat] = np.inf
     return origin + offsets, radii
 
@@ -723,7 +789,8 @@ def delaunay_by_lifting(points):
     Notes
     -----
     Three details keep the construction exact on awkward input. The points
-    are centred and scaled to unit size before lifting: a similarity maps
+    are centred and scaled to unit size before lifting (as in
+    :func:`delaunay`, at any scale): a similarity maps
     Delaunay simplices to Delaunay simplices, and the lifted coordinates stay
     well conditioned. When *all* the sites are cospherical their lifts lie in
     one hyperplane and have no full-dimensional hull, so a point high above
@@ -738,19 +805,13 @@ def delaunay_by_lifting(points):
     """
     points = as_delaunay_input(points)
     n, d = points.shape
-    low, high = points.min(axis=0), points.max(axis=0)
-    scaled = (points - (low + high) / 2) / np.linalg.norm(high - low)
+    scaled = _qhull.unit_box(points).points    # a similarity: same simplices
     lifted = lift(scaled)
     singular = np.linalg.svd(lifted - lifted.mean(axis=0), compute_uv=False)
     if singular[-1] <= 1e-12 * singular[0]:        # all sites on one sphere
         apex = np.append(scaled.mean(axis=0), lifted[:, -1].max() + 1.0)
         lifted = np.vstack([lifted, apex])
-    try:
-        hull = ConvexHull(lifted)
-    except QhullError as error:
-        summary = " ".join(str(error).split("\n", 2)[:2]).strip()
-        raise ValueError(
-            f"Qhull could not build the lifted hull: {summary}") from None
+    hull = convex_hull(lifted)
     # hull.equations rows: [outward normal (d + 1), offset]
     lower = hull.equations[:, -2] < 0
     simplices = np.asarray(hull.simplices[lower], dtype=np.int64)

@@ -111,17 +111,21 @@ def test_delaunay_smallest_inputs():
 
 
 @pytest.mark.parametrize("d", [2, 3])
-def test_delaunay_refuses_points_far_from_the_origin(d):
-    points = random_points(200, d, 0) + 1e8
-    with pytest.raises(ValueError, match="far from the origin"):
-        voronoi.delaunay(points)
-    centred = points - points.mean(axis=0)    # the remedy the message suggests
-    tri = voronoi.delaunay(centred)
-    assert not voronoi.empty_circumsphere_violations(centred, tri.simplices).any()
+@pytest.mark.parametrize("offset", [1e4, 1e8])
+def test_delaunay_translates_points_far_from_the_origin(d, offset):
+    """Far from the origin Qhull alone is wrong; the unit box makes it right."""
+    base = random_points(200, d, 0)
+    far = base + offset
+    tri = voronoi.delaunay(far)
+    assert np.array_equal(tri.points, far)
+    assert np.unique(tri.simplices).size == len(far)
+    # Delaunay for the points as given (checked relative to their box)
+    assert not voronoi.empty_circumsphere_violations(
+        far - far.min(axis=0), tri.simplices).any()
 
 
 def test_plain_qhull_really_fails_far_from_the_origin():
-    """The reason for the offset check: without it Qhull is silently wrong."""
+    """The reason for the unit box: without it Qhull is silently wrong."""
     points = random_points(300, 2, 0)
     tri = Delaunay(points + 1e5)
     assert voronoi.empty_circumsphere_violations(points, tri.simplices).any()
