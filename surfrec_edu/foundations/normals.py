@@ -28,7 +28,7 @@ from scipy.spatial import cKDTree
 from .._validation import as_neighbour_count, as_points
 
 __all__ = ["estimate_normals", "orient_normals", "estimate_oriented_normals", "unit_normals",
-           "angle_errors", "pca_normals"]
+           "angle_errors", "pca_normals", "propagate_orientation"]
 
 # Points per batch of covariance matrices (bounds the (batch, k, 3) temporary).
 _BATCH = 65536
@@ -349,17 +349,37 @@ def orient_normals(points, normals, *, k=12, toward=None, viewpoint=None, return
         oriented = normals * (1.0 if normals[0, 2] >= 0 else -1.0)
         return (oriented, np.array([-1])) if return_tree else oriented
     k = as_neighbour_count(k, n)
-    oriented, parent = _propagate(_rescaled(points), normals, k)
+    oriented, parent = propagate_orientation(_rescaled(points), normals, k)
     if return_tree:
         return oriented, parent
     return oriented
 
 
-def _propagate(points, normals, k):
+def propagate_orientation(points, normals, k):
     """Hoppe's orientation: signs propagated along a minimum spanning tree.
 
-    Returns the oriented normals and each point's parent in the forest
-    (-1 at the roots).
+    The kernel of :func:`orient_normals` (which checks the input and calls
+    this): the k-nearest-neighbour graph weighted by ``1 - |n_i . n_j|``,
+    its minimum spanning forest, one root per component at its highest
+    point with its normal turned up, and a walk from the roots flipping
+    each child that disagrees with its parent.
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, 3)
+        Checked, finite points (coordinates of moderate size).
+    normals : ndarray of float64, shape (n, 3)
+        Unit normals, signs arbitrary.
+    k : int
+        Neighbours per point, ``3 <= k <= n`` (as :func:`orient_normals`
+        checks).
+
+    Returns
+    -------
+    oriented : ndarray of float64, shape (n, 3)
+        ``normals`` with consistent signs.
+    parent : ndarray of int64, shape (n,)
+        Each point's parent in the forest, -1 at the roots.
     """
     n = len(points)
     _, neighbours = cKDTree(points).query(points, k=k)
@@ -391,6 +411,10 @@ def _propagate(points, normals, k):
     signs = _propagation_signs(np.r_[parent, n], np.r_[relative, 1])[:n]
     return normals * signs[:, None], np.where(parent == n, -1, parent)
 
+
+
+#: The former private name, until chapter 10 calls propagate_orientation.
+_propagate = propagate_orientation
 
 def angle_errors(normals, reference, *, oriented=True):
     """Angles in radians between normals and reference normals, row by row.

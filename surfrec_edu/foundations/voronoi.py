@@ -46,6 +46,7 @@ __all__ = [
     "voronoi_edges",
     "voronoi_edges_2d",
     "clipped_voronoi_cells",
+    "clip_convex",
     "polygon_area",
     "lift",
     "delaunay_by_lifting",
@@ -619,13 +620,28 @@ def _as_box(box, points):
     return box[0], box[1]
 
 
-def _clip_convex(polygons, counts, normals, offsets):
+def clip_convex(polygons, counts, normals, offsets):
     """Clip padded convex polygons by half-planes ``normal . x <= offset``.
 
-    ``polygons`` has shape (m, K, 2); the first ``counts[i]`` rows of
-    polygon ``i`` are its vertices in order. One Sutherland-Hodgman step
-    for all polygons at once: each vertex inside the half-plane is kept,
-    and each edge crossing the line contributes the crossing point.
+    One Sutherland-Hodgman step for all polygons at once: each vertex inside
+    the half-plane is kept, and each edge crossing the line contributes the
+    crossing point.
+
+    Parameters
+    ----------
+    polygons : ndarray, shape (m, K, 2)
+        The first ``counts[i]`` rows of polygon ``i`` are its vertices in
+        order; the rest is padding. ``K`` must leave room for one more
+        vertex per clip.
+    counts : ndarray of int, shape (m,)
+    normals : ndarray, shape (m, 2)
+    offsets : ndarray, shape (m,)
+        Polygon ``i`` is clipped by ``normals[i] . x <= offsets[i]``.
+
+    Returns
+    -------
+    clipped : ndarray, shape (m, K, 2)
+    counts : ndarray of int, shape (m,)
     """
     m, width, _ = polygons.shape
     k = np.arange(width)
@@ -703,7 +719,7 @@ def clipped_voronoi_cells(points, *, box=None):
         other = points[neighbors[indptr[active] + j]]
         normals = other - site               # keep the side nearer `site`
         offsets = np.einsum("ij,ij->i", normals, (site + other) / 2)
-        polygons[active], counts[active] = _clip_convex(
+        polygons[active], counts[active] = clip_convex(
             polygons[active], counts[active], normals, offsets)
     return [polygons[i, :counts[i]].copy() for i in range(n)]
 

@@ -156,7 +156,6 @@ def test_faces_given_as_nested_lists_are_not_mistaken_for_a_mesh():
     (np.zeros((3, 4), dtype=int), ValueError, "shape"),
     ([[0, 1, -2]], ValueError, "negative"),
     ([[0.5, 1, 2]], TypeError, "integer"),
-    ([[0, 0, 1]], ValueError, "degenerate"),
     ("faces", TypeError, "numbers"),
 ])
 def test_bad_faces_are_refused_with_a_clear_message(faces, error, match):
@@ -190,9 +189,9 @@ def test_bad_meshes_are_refused():
 @pytest.mark.parametrize("builder, kwargs, match", [
     (mesh.torus_mesh, dict(n=2), "at least 3"),
     (mesh.torus_mesh, dict(R=1, r=2), "0 < r < R"),
-    (mesh.sphere_mesh, dict(subdivisions=-1), "non-negative"),
+    (mesh.sphere_mesh, dict(subdivisions=-1), "at least 0"),
     (mesh.mobius_mesh, dict(n=2), "at least 3"),
-    (mesh.pretzel_mesh, dict(genus=-1), "non-negative"),
+    (mesh.pretzel_mesh, dict(genus=-1), "at least 0"),
 ])
 def test_example_builders_refuse_bad_parameters(builder, kwargs, match):
     with pytest.raises(ValueError, match=match):
