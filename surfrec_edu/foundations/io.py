@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validation import as_faces, as_points
+from .._validation import _as_index_array, as_points
 
 __all__ = [
     "POINT_SUFFIXES",
@@ -97,8 +97,11 @@ def _checked_points(values, path, what="vertices"):
 
 
 def _checked_faces(faces, n_vertices, path):
+    """Triangles as indices in range; a triangle may repeat a vertex, as
+    scikit-image's marching cubes and Open3D write them (the mesh functions
+    ignore those for topology)."""
     try:
-        return as_faces(faces, n_vertices=n_vertices)
+        return _as_index_array(faces, 3, "faces", n_vertices)
     except ValueError as error:
         raise ValueError(f"{path}: {error}") from None
 
@@ -622,8 +625,10 @@ def read_mesh(path):
     ValueError
         If the suffix is not ``.ply`` or ``.obj``, the file is empty, not a
         PLY file, has no vertices or no faces, a face has fewer than three
-        corners, an index is out of range, a triangle repeats a vertex, or a
-        coordinate is NaN. The message names the file.
+        corners, an index is out of range, or a coordinate is NaN. The
+        message names the file. Triangles that repeat a vertex (zero-area
+        faces, as scikit-image and Open3D write them) are read as they are;
+        :func:`surfrec_edu.foundations.mesh.clean` removes them.
 
     Examples
     --------
@@ -733,7 +738,7 @@ def write_mesh(path, vertices, faces, *, binary=True):
         raise ValueError(f"{os.fspath(path)}: a {suffix} file cannot store faces; use .ply or .obj")
     _suffix(path, MESH_SUFFIXES, "mesh")
     vertices = as_points(vertices, dim=3, name="vertices")
-    faces = as_faces(faces, n_vertices=len(vertices))
+    faces = _as_index_array(faces, 3, "faces", len(vertices))
     if suffix == ".ply":
         if len(vertices) > np.iinfo(np.int32).max:
             raise ValueError("too many vertices for a PLY file with 32-bit indices")

@@ -6,7 +6,7 @@ import numpy as np
 import plyfile
 import pytest
 
-from surfrec_edu.foundations import io
+from surfrec_edu.foundations import io, mesh
 
 from datafiles import data_file
 
@@ -414,3 +414,19 @@ def test_negative_counts_and_repeated_elements_are_invalid_ply(tmp_path):
     path = ply_text(tmp_path, element * 2, "0 0 0\n1 1 1\n", name="twice.ply")
     with pytest.raises(ValueError, match=r"twice\.ply: not a valid PLY file"):
         io.read_points(path)
+
+
+@pytest.mark.parametrize("suffix", [".ply", ".obj"])
+def test_meshes_with_collapsed_triangles_round_trip(tmp_path, suffix):
+    """What scikit-image's marching cubes and Open3D write is read as is."""
+    vertices, faces = mesh.torus_mesh(n=8, m=5)
+    rng = np.random.default_rng(3)
+    extra = faces[rng.choice(len(faces), 4, replace=False)]
+    extra[:, 1] = extra[:, 0]                          # [a, a, c]
+    faces = np.vstack([faces, extra])
+    path = tmp_path / f"collapsed{suffix}"
+    io.write_mesh(path, vertices, faces)
+    v, f = io.read_mesh(path)
+    assert np.array_equal(f, faces) and np.allclose(v, vertices)
+    with pytest.warns(mesh.DegenerateFacesWarning, match="4 triangle"):
+        assert mesh.genus(f) == 1
