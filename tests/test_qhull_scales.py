@@ -102,6 +102,29 @@ def test_circumspheres_at_every_scale(d, scale, seed):
     assert np.allclose(moved_radii / s, radii, rtol=1e-9)
 
 
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("scale, seed", CASES, ids=IDS)
+def test_voronoi_edges_at_every_scale(d, scale, seed):
+    base = random_points(50, d, 30 + d)
+    reference = voronoi.voronoi_edges(voronoi.delaunay(base))
+    points, s, offset = similar(base, scale, seed)
+    with np.errstate(over="raise", divide="raise", invalid="raise"):
+        edges = voronoi.voronoi_edges(voronoi.delaunay(points))
+    # the same facets (Qhull may list them in another order)
+    order = np.lexsort(edges.facets.T[::-1])
+    ref = np.lexsort(reference.facets.T[::-1])
+    assert np.array_equal(edges.facets[order], reference.facets[ref])
+    assert np.array_equal(edges.bounded[order], reference.bounded[ref])
+    assert np.allclose(edges.direction[order], reference.direction[ref],
+                       equal_nan=True)
+    tolerance = 1e-8 * (1 + np.abs(offset / s).max())
+    ends = [np.sort(np.stack([e.start, e.end], axis=1), axis=1)
+            for e in (edges, reference)]          # the two ends, either way
+    back = (ends[0][order] - offset) / s
+    assert np.allclose(back, ends[1][ref], rtol=1e-8, atol=tolerance,
+                       equal_nan=True)
+
+
 @pytest.mark.parametrize("bad, match", [
     (np.full((5, 2), np.inf), "finite|NaN|infinite"),
     (np.array([[0, 0], [1, 0], [0, 1], [1, 1.1]]) * 1e-15 + 1e10,

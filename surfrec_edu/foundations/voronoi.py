@@ -561,17 +561,16 @@ def voronoi_edges(tri):
     # Outward normals of the hull facets: perpendicular to the facet, away
     # from the opposite vertex.
     q = points[facets[~bounded]]
+    sides = _unit_edges(q[:, 1:] - q[:, :1])[0]     # scaled: no overflow
     if k == 3:
-        tangent = q[:, 1] - q[:, 0]
-        normal = np.stack([tangent[:, 1], -tangent[:, 0]], axis=1)
+        normal = np.stack([sides[:, 0, 1], -sides[:, 0, 0]], axis=1)
     else:
-        normal = np.cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])
+        normal = np.cross(sides[:, 0], sides[:, 1])
     outward = np.einsum("ij,ij->i", normal, q[:, 0] - opposite[~bounded])
     normal *= np.where(outward < 0, -1.0, 1.0)[:, None]
     direction = np.full_like(start, np.nan)
     with np.errstate(invalid="ignore", divide="ignore"):
-        length = np.linalg.norm(normal, axis=1, keepdims=True)
-        direction[~bounded] = normal / length
+        direction[~bounded] = normal / _norms(normal)[:, None]
     pairs = np.stack([s, other], axis=1)
     return VoronoiEdges(np.sort(facets, axis=1), pairs, start, end,
                         direction, bounded)
