@@ -32,6 +32,10 @@ Where these functions differ from trimesh's (``Trimesh.euler_number``,
 ``is_watertight``, ``is_winding_consistent``):
 
 - an empty mesh is closed and oriented here (vacuously); trimesh says False;
+- a mesh with an edge in more than two faces is never oriented here;
+  trimesh's winding check looks only at the edges in exactly two faces
+  (7 of the 106 models of trimesh's test data differ this way, all
+  non-manifold: bunny.ply, chair_model.obj, cycloidal.ply, ...);
 - a triangle repeating a vertex is not a face here; trimesh counts it, with
   its self-loop edge ``(a, a)``, so the two Euler characteristics agree, but
   trimesh calls a mesh with such a triangle neither watertight nor

@@ -337,7 +337,8 @@ def is_oriented(faces):
 
     Every interior edge is traversed in opposite directions by its two faces
     (so each directed edge occurs at most once). A mesh with an edge in more
-    than two faces is never oriented.
+    than two faces is never oriented (trimesh's ``is_winding_consistent``
+    ignores such edges instead).
 
     Parameters
     ----------
