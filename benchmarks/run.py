@@ -65,7 +65,7 @@ HEADLINES = {
     "bench_crust3d": ("ratio_crust_to_both_delaunay", 1.5),
     "bench_cocone": ("ratio_cocone_to_delaunay", 3.0),
     "bench_icp": ("ratio_to_open3d", 2.0),
-    "bench_marching_cubes": ("ratio", 2.0),
+    "bench_marching_cubes": ("ratio", 0.5),
     "bench_poisson": ("ratio", 3.0),
     "bench_ball_pivoting": ("ratio_to_open3d", 10.0),
     "bench_powercrust": ("ratio_to_floor", 1.5),

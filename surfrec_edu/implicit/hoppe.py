@@ -391,7 +391,7 @@ def extract_surface(values, spacing=(1.0, 1.0, 1.0),
     values : array_like, shape (nx, ny, nz)
         NaN where undefined.
     spacing, origin : array_like, shape (3,)
-        As :func:`surfrec_edu.marching_cubes.marching_cubes`.
+        As :func:`surfrec_edu.scans.marching_cubes.isosurface`.
     level : float, optional
 
     Returns

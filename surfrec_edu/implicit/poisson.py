@@ -23,7 +23,7 @@ grid rather than the adaptive octree of [1]_:
    Gaussian filter of ``smoothing`` cells damps the high frequencies (the
    role of Kazhdan's B-spline splatting kernel).
 3. The iso-value is the average of ``chi`` at the samples
-   (:func:`iso_value`), and :func:`surfrec_edu.marching_cubes.marching_cubes`
+   (:func:`iso_value`), and :func:`surfrec_edu.scans.marching_cubes.isosurface`
    extracts the surface (:func:`reconstruct`).
 
 The grid is padded (``padding``) so that the periodic copies of the solid,
@@ -423,7 +423,7 @@ def reconstruct(points, normals=None, resolution=64, *, padding=0.1,
     """Poisson surface reconstruction: a closed mesh from oriented samples.
 
     Computes :func:`indicator_function` and extracts its level set at the
-    iso-value with :func:`surfrec_edu.marching_cubes.marching_cubes`.
+    iso-value with :func:`surfrec_edu.scans.marching_cubes.isosurface`.
 
     Parameters
     ----------
