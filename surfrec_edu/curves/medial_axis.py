@@ -16,7 +16,8 @@ the maximal empty balls. It has an *inner* part (inside the solid) and an
 This module has the exact medial axes the chapters compare with (ellipse,
 rectangle, convex polygons; distances to the medial axes of the analytic
 surfaces of :mod:`surfrec_edu.datasets`), the 2D Voronoi approximation with
-its inner/outer split, and :func:`poles` in 2D and 3D.
+its inner/outer split; :func:`poles` in 2D and 3D (defined in
+:mod:`surfrec_edu.voronoi_surfaces.poles`, re-exported here).
 
 References
 ----------
@@ -37,6 +38,10 @@ import numpy as np
 
 from ..foundations import voronoi
 from .._validation import as_delaunay_input, as_points
+# The poles live with the surfaces built on them (chapters 7-9); chapter 3
+# introduces them, so they are re-exported here. No cycle: voronoi_surfaces
+# .poles imports nothing from curves.
+from ..voronoi_surfaces.poles import Poles, angle_to_normals, poles
 
 __all__ = [
     # exact medial axes
@@ -181,8 +186,41 @@ def convex_polygon_medial_axis(vertices):
 
     Examples
     --------
-    >>> convex_polygon_medial_axis([[0, 0], [2, 0], [0, 2]]).shape   # 3 bisectors
+    >>> convex_polygon_medial_axis([[0, 0], [2, 0], [0, 2]]).shape  # bisectors
     (3, 2, 2)
+    """
+    v, normal, offset = _convex_polygon_lines(vertices)
+    k = len(v)
+    active = list(range(k))
+    start = {e: v[(e + 1) % k] for e in range(k)}  # corner after edge e
+    segments = []
+    while len(active) > 3:
+        # The edge whose two neighbouring lines meet its own line first.
+        a = np.asarray(active)
+        triples = np.stack([np.roll(a, 1), a, np.roll(a, -1)], axis=1)
+        points, times = _meet(normal, offset, triples)
+        times = np.where(times >= -1e-12, times, np.inf)
+        i = int(np.argmin(times))
+        prev, e = int(triples[i, 0]), int(triples[i, 1])
+        x = points[i]
+        segments += [[start[prev], x], [start[e], x]]
+        start[prev] = x
+        active.pop(i)
+    # The last three lines meet in one point, the last node.
+    x, _ = _meet(normal, offset, np.asarray(active)[None])
+    segments += [[start[e], x[0]] for e in active]
+    segments = np.array(segments, dtype=float)
+    size = np.linalg.norm(v.max(axis=0) - v.min(axis=0))
+    length = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
+    return segments[length > 1e-12 * size]
+
+
+def _convex_polygon_lines(vertices):
+    """Checked corners (counter-clockwise), inward edge normals and offsets.
+
+    Edge ``e`` (from corner ``e`` to ``e + 1``) lies on the line
+    ``normal[e] . x = offset[e]``; moved inward by ``t`` it is
+    ``normal[e] . x = offset[e] + t``.
     """
     v = as_points(vertices, dim=2, min_points=3, name="vertices")
     edge = np.roll(v, -1, axis=0) - v
@@ -194,44 +232,27 @@ def convex_polygon_medial_axis(vertices):
         v = v[::-1]
         edge = np.roll(v, -1, axis=0) - v
         length = np.linalg.norm(edge, axis=1)
-    turn = edge[:, 0] * np.roll(edge, -1, axis=0)[:, 1] - edge[:, 1] * np.roll(edge, -1, axis=0)[:, 0]
+    after = np.roll(edge, -1, axis=0)
+    turn = edge[:, 0] * after[:, 1] - edge[:, 1] * after[:, 0]
     if area == 0 or np.any(turn <= 1e-12 * length * np.roll(length, -1)):
-        raise ValueError("vertices must form a strictly convex polygon (no reflex or straight corners)")
-    normal = np.stack([-edge[:, 1], edge[:, 0]], axis=1) / length[:, None]   # inward (CCW)
-    offset = np.einsum("ij,ij->i", normal, v)                                # n . x = c (+ time)
-    k = len(v)
-    active = list(range(k))
-    start = {e: v[(e + 1) % k] for e in range(k)}   # vertex between edge e and its successor
-    segments = []
+        raise ValueError("vertices must form a strictly convex polygon "
+                         "(no reflex or straight corners)")
+    normal = np.stack([-edge[:, 1], edge[:, 0]], axis=1) / length[:, None]
+    offset = np.einsum("ij,ij->i", normal, v)
+    return v, normal, offset
 
-    def meet(triples):
-        rows = np.concatenate([normal[triples], -np.ones(triples.shape + (1,))], axis=2)
-        rhs = offset[triples]
-        det = np.linalg.det(rows)
-        ok = np.abs(det) > 1e-14
-        solution = np.full((len(triples), 3), np.inf)
-        if ok.any():
-            solution[ok] = np.linalg.solve(rows[ok], rhs[ok][..., None])[..., 0]
-        return solution[:, :2], solution[:, 2]
 
-    while len(active) > 3:
-        a = np.asarray(active)
-        triples = np.stack([np.roll(a, 1), a, np.roll(a, -1)], axis=1)
-        points, times = meet(triples)
-        times = np.where(times >= -1e-12, times, np.inf)
-        i = int(np.argmin(times))
-        prev, e = int(triples[i, 0]), int(triples[i, 1])
-        x = points[i]
-        segments += [[start[prev], x], [start[e], x]]
-        start[prev] = x
-        active.pop(i)
-    a = np.asarray(active)
-    x, _ = meet(a[None])
-    segments += [[start[e], x[0]] for e in active]
-    segments = np.array(segments, dtype=float)
-    size = np.linalg.norm(v.max(axis=0) - v.min(axis=0))
-    keep = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1) > 1e-12 * size
-    return segments[keep]
+def _meet(normal, offset, triples):
+    """Where and when three moving edge lines meet (inf where parallel)."""
+    rows = np.concatenate([normal[triples], -np.ones(triples.shape + (1,))],
+                          axis=2)
+    rhs = offset[triples]
+    det = np.linalg.det(rows)
+    ok = np.abs(det) > 1e-14
+    solution = np.full((len(triples), 3), np.inf)
+    if ok.any():
+        solution[ok] = np.linalg.solve(rows[ok], rhs[ok][..., None])[..., 0]
+    return solution[:, :2], solution[:, 2]
 
 
 def distance_to_segments(points, segments):
@@ -514,7 +535,7 @@ class VoronoiMedialAxis(NamedTuple):
 
 
 def voronoi_medial_axis(points, *, inside=None):
-    """The Voronoi vertices of a closed-curve sample: the 2D medial axis approximation.
+    """The Voronoi vertices of a closed-curve sample: the 2D medial axis.
 
     Parameters
     ----------
@@ -551,12 +572,14 @@ def voronoi_medial_axis(points, *, inside=None):
     tri = voronoi.delaunay(all_points)
     centers, radii = voronoi.circumspheres(all_points, tri.simplices)
     finite = np.all(np.isfinite(centers), axis=1)
-    centers, radii, simplices = centers[finite], radii[finite], tri.simplices[finite]
+    centers, radii = centers[finite], radii[finite]
+    simplices = np.asarray(tri.simplices[finite], dtype=np.int64)
     if inside is None:
         flags = points_inside(centers, polygons)
     else:
-        flags = np.asarray(inside(centers), dtype=bool).reshape(len(centers))
-    return VoronoiMedialAxis(centers, radii, flags, np.asarray(simplices, dtype=np.int64))
+        flags = np.asarray(inside(centers), dtype=bool)
+        flags = flags.reshape(len(centers))
+    return VoronoiMedialAxis(centers, radii, flags, simplices)
 
 
 class ConvergenceStudy(NamedTuple):
@@ -660,273 +683,3 @@ def fit_rate(x, y):
         raise ValueError("x and y must be positive for a log-log fit")
     slope, intercept = np.polyfit(np.log(x), np.log(y), 1)
     return float(slope), float(intercept)
-
-
-# -------------------------------------------------------------------- poles
-
-
-class Poles(NamedTuple):
-    """The poles of a sample (see :func:`poles`). ``n`` samples in ``d = 2`` or ``3`` dimensions.
-
-    Attributes
-    ----------
-    plus : ndarray, shape (n, d)
-        The positive pole ``p+`` of every sample: the farthest vertex of its
-        Voronoi cell. For a sample on the convex hull (unbounded cell) ``p+``
-        is at infinity; a finite stand-in is given, ``far`` times the
-        bounding-box diagonal from the sample along :attr:`normal_plus`
-        (see :attr:`clipped_plus`).
-    minus : ndarray, shape (n, d)
-        The negative pole ``p-``: the farthest Voronoi vertex ``v`` of the
-        cell with ``(v - p) . (p+ - p) < 0``. NaN where there is none
-        (possible only for hull samples; :attr:`index_minus` is -1).
-    radius_plus, radius_minus : ndarray, shape (n,)
-        ``|p+ - p|`` and ``|p- - p|``: the radii of the polar balls (for
-        clipped poles, of the stand-in), NaN where there is no ``p-``.
-    normal_plus : ndarray, shape (n, d)
-        The unit pole vector ``(p+ - p) / |p+ - p|``, the true direction
-        even where ``p+`` is at infinity or clipped: the averaged outer normal
-        of the hull facets at a hull sample. It approximates the surface
-        normal up to sign.
-    index_plus, index_minus : ndarray of int64, shape (n,)
-        The Delaunay simplex whose circumcentre is the pole (indices into
-        ``tri.simplices``, ``centers`` and ``radii``); -1 for a pole at
-        infinity or a missing ``p-``.
-    unbounded : ndarray of bool, shape (n,)
-        Samples on the convex hull: their Voronoi cell is unbounded and
-        ``p+`` is at infinity.
-    clipped_plus, clipped_minus : ndarray of bool, shape (n,)
-        Poles replaced by a stand-in at distance ``far`` times the diagonal
-        along their true direction: every ``p+`` at infinity, and poles of
-        nearly flat simplices that lie even farther away.
-    centers, radii : ndarray, shapes (m, d) and (m,)
-        Circumcentres and circumradii of all Delaunay simplices (the Voronoi
-        vertices), as computed, for the algorithms built on the poles.
-    tri : scipy.spatial.Delaunay
-        The Delaunay triangulation of the sample.
-    """
-
-    plus: np.ndarray
-    minus: np.ndarray
-    radius_plus: np.ndarray
-    radius_minus: np.ndarray
-    normal_plus: np.ndarray
-    index_plus: np.ndarray
-    index_minus: np.ndarray
-    unbounded: np.ndarray
-    clipped_plus: np.ndarray
-    clipped_minus: np.ndarray
-    centers: np.ndarray
-    radii: np.ndarray
-    tri: object
-
-
-def _hull_normals(tri):
-    """Per site, the sum of the outward unit normals of its hull facets (zero inside)."""
-    points = np.asarray(tri.points, dtype=float)
-    simplices = np.asarray(tri.simplices, dtype=np.int64)
-    n, d = points.shape
-    k = d + 1
-    s, j = np.nonzero(np.asarray(tri.neighbors) == -1)
-    facets = simplices[s[:, None], (j[:, None] + np.arange(1, k)) % k]          # (f, d)
-    q = points[facets]
-    if d == 2:
-        tangent = q[:, 1] - q[:, 0]
-        normal = np.stack([tangent[:, 1], -tangent[:, 0]], axis=1)
-    else:
-        normal = np.cross(q[:, 1] - q[:, 0], q[:, 2] - q[:, 0])
-    # Outward: away from the centroid, which is inside the hull (the opposite
-    # vertex of the simplex is not reliable: on coplanar hull points the
-    # boundary simplex can be flat, its opposite vertex in the facet's plane).
-    outward = np.einsum("ij,ij->i", normal, q[:, 0] - points.mean(axis=0))
-    normal *= np.where(outward < 0, -1.0, 1.0)[:, None]
-    length = np.linalg.norm(normal, axis=1, keepdims=True)
-    # Qhull's triangulated output ('Qt') can have flat hull facets on coplanar
-    # hull points: they have no normal and take no part.
-    normal = np.divide(normal, length, out=np.zeros_like(normal), where=length > 0)
-    total = np.zeros((n, d))
-    owners = facets.ravel()
-    for axis in range(d):
-        total[:, axis] = np.bincount(owners, weights=np.repeat(normal[:, axis], d), minlength=n)
-    return total
-
-
-def _segment_argmax(values, indptr):
-    """Per CSR segment, the position of the (first) largest value, and that value."""
-    starts = indptr[:-1]
-    best = np.maximum.reduceat(values, starts)
-    site = np.repeat(np.arange(len(starts)), np.diff(indptr))
-    position = np.arange(len(values))
-    hit = np.where(values == best[site], position, len(values))
-    return np.minimum.reduceat(hit, starts), best
-
-
-def poles(points, *, far=2.0, tri=None):
-    r"""The poles of every sample: the farthest Voronoi vertex on each side.
-
-    For a sample :math:`p` with Voronoi cell :math:`V_p` (Amenta, Bern and
-    Kamvysselis [3]_, Amenta and Bern [2]_):
-
-    * the positive pole :math:`p^+` is the vertex of :math:`V_p` farthest
-      from :math:`p`; if :math:`V_p` is unbounded (:math:`p` on the convex
-      hull), :math:`p^+` is at infinity in the direction of the average
-      outer normal of the hull facets at :math:`p`;
-    * the negative pole :math:`p^-` is the vertex of :math:`V_p` farthest from
-      :math:`p` among those with :math:`(v - p)\cdot(p^+ - p) < 0`.
-
-    The vertices of :math:`V_p` are the circumcentres of the Delaunay
-    simplices at :math:`p`, and :math:`p` lies on each of their
-    circumspheres, so *the distance from p to a Voronoi vertex of its cell
-    is that simplex's circumradius*. Both poles are therefore a largest
-    circumradius among the simplices at :math:`p` (the second over a
-    half-space); the search runs over the site-to-simplex incidences in
-    compressed sparse row form (:func:`voronoi.site_voronoi_vertices`),
-    one ``np.maximum.reduceat`` per pole, with no loop over samples.
-
-    Parameters
-    ----------
-    points : array_like, shape (n, d)
-        Samples of a curve (d = 2) or surface (d = 3): at least ``d + 2``,
-        distinct, not all collinear/coplanar.
-    far : float, optional
-        Poles farther than ``far`` times the bounding-box diagonal of the
-        sample from their sample -- every :math:`p^+` at infinity, and the
-        poles of nearly flat simplices -- are replaced by a stand-in at that
-        distance along the true direction (a sphere through the sample of
-        that radius stands in for the half-space). Downstream Delaunay
-        triangulations that include the poles stay well conditioned (Qhull
-        drops points when poles lie 1e5 diagonals away). Default 2.
-    tri : scipy.spatial.Delaunay, optional
-        The triangulation ``voronoi.delaunay(points)`` if already computed
-        (it is reused, not recomputed).
-
-    Returns
-    -------
-    Poles
-        ``plus``, ``minus``, ``radius_plus``, ``radius_minus``,
-        ``normal_plus``, ``index_plus``, ``index_minus``, ``unbounded``,
-        ``clipped_plus``, ``clipped_minus``, ``centers``, ``radii``, ``tri``.
-
-    Raises
-    ------
-    TypeError
-        If the coordinates are not real numbers.
-    ValueError
-        Fewer than ``d + 2`` points, duplicates, collinear or coplanar
-        points, NaN, ``far`` not positive, or a ``tri`` of other points.
-
-    Notes
-    -----
-    The theorem behind it (Amenta and Bern [2]_): for an r-sample of a
-    smooth surface with ``r < 1``, the angle between the pole vector
-    :math:`p^+ - p` and the surface normal at :math:`p` is at most
-    :math:`2 \arcsin(r / (1 - r))`, so ``normal_plus`` estimates the normal
-    up to sign; and both poles lie near the medial axis, unlike the other
-    Voronoi vertices.
-
-    Examples
-    --------
-    >>> from surfrec_edu import datasets
-    >>> points, normals = datasets.sphere().sample(400, seed=0)
-    >>> result = poles(points)
-    >>> bool(np.all(result.unbounded))      # every sample of a convex surface is on the hull
-    True
-    >>> angle = angle_to_normals(result.normal_plus, normals)
-    >>> bool(np.degrees(angle).max() < 10)
-    True
-    """
-    points = as_delaunay_input(points)
-    n, d = points.shape
-    if n < d + 2:
-        raise ValueError(f"poles need at least {d + 2} points in {d}D, got {n}")
-    far = float(far)
-    if not (far > 0 and np.isfinite(far)):
-        raise ValueError(f"far must be a positive number, got {far}")
-    if tri is None:
-        tri = voronoi.delaunay(points)
-    elif not (hasattr(tri, "points") and np.shape(tri.points) == points.shape
-              and np.array_equal(tri.points, points)):
-        raise ValueError("tri must be the Delaunay triangulation of these points "
-                         "(voronoi.delaunay(points))")
-    centers, radii = voronoi.circumspheres(points, tri.simplices)
-    indptr, incident = voronoi.site_voronoi_vertices(tri)
-    site = np.repeat(np.arange(n), np.diff(indptr))
-    r = radii[incident]
-    r = np.where(np.isfinite(r), r, -np.inf)            # exactly flat simplices: no vertex
-
-    # p+: the largest circumradius at each site; for hull sites, the direction only.
-    hull = voronoi.hull_sites(tri)
-    position, _ = _segment_argmax(r, indptr)
-    index_plus = np.where(hull, -1, incident[position])
-    hull_normal = _hull_normals(tri)
-    direction = np.empty((n, d))
-    inner = ~hull
-    direction[inner] = centers[index_plus[inner]] - points[inner]
-    direction[hull] = hull_normal[hull]
-    length = np.linalg.norm(direction, axis=1)
-    lost = hull & ~(length > 0)          # every hull facet at the site is flat
-    if lost.any():                       # then outward from the centroid
-        direction[lost] = points[lost] - points.mean(axis=0)
-        length[lost] = np.linalg.norm(direction[lost], axis=1)
-    direction /= length[:, None]
-
-    # p-: the largest circumradius among the vertices on the other side.
-    offset = centers[incident] - points[site]
-    below = np.einsum("ij,ij->i", offset, direction[site]) < 0
-    position, best = _segment_argmax(np.where(below, r, -np.inf), indptr)
-    has_minus = best > -np.inf
-    index_minus = np.where(has_minus, incident[np.minimum(position, len(incident) - 1)], -1)
-
-    limit = far * float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
-    radius_plus = np.where(hull, np.inf, radii[np.maximum(index_plus, 0)])
-    clipped_plus = radius_plus > limit
-    radius_plus = np.minimum(radius_plus, limit)
-    plus = points + radius_plus[:, None] * direction
-    plus[inner & ~clipped_plus] = centers[index_plus[inner & ~clipped_plus]]
-
-    radius_minus = np.where(has_minus, radii[np.maximum(index_minus, 0)], np.nan)
-    clipped_minus = has_minus & (radius_minus > limit)
-    minus = np.full((n, d), np.nan)
-    exact = has_minus & ~clipped_minus
-    minus[exact] = centers[index_minus[exact]]
-    if clipped_minus.any():
-        toward = centers[index_minus[clipped_minus]] - points[clipped_minus]
-        toward /= np.linalg.norm(toward, axis=1, keepdims=True)
-        minus[clipped_minus] = points[clipped_minus] + limit * toward
-        radius_minus[clipped_minus] = limit
-    return Poles(plus, minus, radius_plus, radius_minus, direction, index_plus, index_minus,
-                 hull, clipped_plus, clipped_minus, centers, radii, tri)
-
-
-def angle_to_normals(vectors, normals, *, oriented=False):
-    """Angles between vectors and normals, in radians (unsigned lines by default).
-
-    Parameters
-    ----------
-    vectors, normals : array_like, shape (n, d)
-        Any non-zero lengths.
-    oriented : bool, optional
-        False (default): the angle between the *lines*, in ``[0, pi/2]``
-        (a pole vector may point in or out). True: between the directions,
-        in ``[0, pi]``.
-
-    Returns
-    -------
-    angle : ndarray, shape (n,)
-
-    Examples
-    --------
-    >>> np.degrees(angle_to_normals([[0, -1], [1, 1]], [[0, 1], [1, 0]])).round(6)
-    array([ 0., 45.])
-    """
-    vectors = as_points(vectors, min_points=0, name="vectors")
-    normals = as_points(normals, min_points=0, name="normals")
-    if vectors.shape != normals.shape:
-        raise ValueError(f"vectors and normals must have the same shape, got {vectors.shape} "
-                         f"and {normals.shape}")
-    u = vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
-    v = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    cosine = np.einsum("ij,ij->i", u, v)
-    if not oriented:
-        cosine = np.abs(cosine)
-    return np.arccos(np.clip(cosine, -1.0, 1.0))

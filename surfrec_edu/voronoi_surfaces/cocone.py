@@ -39,7 +39,7 @@ import numpy as np
 from . import manifold
 from ..foundations import voronoi
 from .._validation import as_reconstruction_input
-from ..curves.medial_axis import poles as _poles
+from .poles import poles as _poles
 
 __all__ = ["MEMORY_PER_POINT", "segment_meets_cocone", "cocone_candidates", "CoconeResult",
            "cocone"]

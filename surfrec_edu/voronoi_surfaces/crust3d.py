@@ -42,7 +42,7 @@ from scipy.spatial import Delaunay, QhullError, cKDTree
 from . import manifold
 from ..foundations import voronoi
 from .._validation import as_reconstruction_input
-from ..curves.medial_axis import poles as _poles
+from .poles import poles as _poles
 
 __all__ = ["MEMORY_PER_POINT", "pole_set", "crust_candidates", "filter_by_normals", "CrustResult",
            "crust"]

@@ -74,7 +74,7 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from ..foundations import voronoi
 from .._validation import as_points, as_reconstruction_input
-from ..curves.medial_axis import poles as _poles
+from .poles import poles as _poles
 
 __all__ = [
     "PERTURBATION",
