@@ -37,7 +37,7 @@ import weakref
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .._validation import as_delaunay_input
+from .._validation import as_delaunay_input, as_integer, as_number, as_positive
 from ..foundations import voronoi
 
 __all__ = [
@@ -45,6 +45,7 @@ __all__ = [
     "r_sample",
     "sampling_ratio",
     "lfs_arclength",
+    "numerical_lfs_model",
     "estimate_local_feature_size",
 ]
 
@@ -83,18 +84,6 @@ def _as_parameters(t, name="t"):
     if not np.all(np.isfinite(array)):
         raise ValueError(f"{name} contains NaN or infinite values")
     return array
-
-
-def _positive(value, name):
-    if isinstance(value, (str, bytes)) or not np.isscalar(value):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__}") from None
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a positive finite number, got {value}")
-    return value
 
 
 # ------------------------------------------------- numerical local feature size
@@ -140,21 +129,40 @@ def _grid(curve, n):
     return cache[key]
 
 
-def _numerical_lfs_model(curve, dense_ratio):
-    """The Voronoi-vertex model of the medial axis of ``curve``, cached per curve."""
+def numerical_lfs_model(curve, dense_ratio=DENSE_RATIO):
+    """The Voronoi-vertex model of the medial axis of a curve, in two passes.
+
+    Parameters
+    ----------
+    curve : datasets.Curve
+        A closed curve from :mod:`surfrec_edu.datasets`.
+    dense_ratio : float, optional
+        The sampling ratio of the dense sample (see
+        :func:`local_feature_size`), positive.
+
+    Returns
+    -------
+    model : callable
+        ``model(points)``, points of shape (k, 2): the distance from each
+        to the nearest Voronoi vertex of the dense sample, shape (k,).
+        Built once per curve and ``dense_ratio``, then cached.
+    """
+    curve = _check_curve(curve)
+    dense_ratio = as_positive(dense_ratio, "dense_ratio")
     cache = _cache(curve)
     key = ("voronoi", dense_ratio)
     if key in cache:
         return cache[key]
-    # Pass 1: a uniform sample, good enough to see where the medial axis comes close.
+    # Pass 1: a uniform sample shows where the medial axis comes close.
     t0, _ = _grid(curve, 4096)
     first = _VoronoiLFS(_voronoi_vertices(curve.point(t0)), len(t0))
-    # Pass 2: a sample evenly spaced in int ds / lfs, i.e. a dense_ratio-sample by
-    # the first estimate: dense where the medial axis is close.
+    # Pass 2: a sample evenly spaced in int ds / lfs, a dense_ratio-sample
+    # by the first estimate: dense where the medial axis is close.
     u, s = _grid(curve, _GRID)
     phi = _cumulative_phi(s, first(curve.point(u)), curve.length)
     m = int(np.clip(np.ceil(phi[-1] / (2 * dense_ratio)), 256, 400_000))
-    s_dense = np.interp(np.arange(m) * (phi[-1] / m), phi, np.append(s, curve.length))
+    s_table = np.append(s, curve.length)
+    s_dense = np.interp(np.arange(m) * (phi[-1] / m), phi, s_table)
     dense = curve.point(curve.parameter_at(s_dense))
     model = _VoronoiLFS(_voronoi_vertices(dense), m)
     cache[key] = model
@@ -233,23 +241,22 @@ def local_feature_size(curve, t, *, method="auto", dense_ratio=DENSE_RATIO):
     >>> local_feature_size(datasets.circle(2.0), [0.0, 1.0])
     array([2., 2.])
     >>> e = datasets.ellipse(2.0, 1.0)
-    >>> float(local_feature_size(e, 0.0))  # b^2 / a at the end of the major axis
+    >>> float(local_feature_size(e, 0.0))  # b^2 / a at the major axis' end
     0.5
     """
     curve = _check_curve(curve)
     t = _as_parameters(t)
     if method not in ("auto", "exact", "voronoi"):
-        raise ValueError(f"method must be 'auto', 'exact' or 'voronoi', got {method!r}")
+        raise ValueError("method must be 'auto', 'exact' or 'voronoi', "
+                         f"got {method!r}")
     exact = getattr(curve, "local_feature_size", None)
     if method == "exact" and exact is None:
         raise ValueError(
-            f"the medial axis of {type(curve).__name__} is not known exactly; use "
-            "method='voronoi' (or 'auto')"
-        )
+            f"the medial axis of {type(curve).__name__} is not known "
+            "exactly; use method='voronoi' (or 'auto')")
     if method in ("auto", "exact") and exact is not None:
         return np.asarray(exact(t), dtype=np.float64)
-    dense_ratio = _positive(dense_ratio, "dense_ratio")
-    model = _numerical_lfs_model(curve, dense_ratio)
+    model = numerical_lfs_model(curve, dense_ratio)
     return model(curve.point(t).reshape(-1, 2)).reshape(t.shape)
 
 
@@ -307,8 +314,8 @@ def _crossings(curve, t0, t1, p0, p1, iterations=48):
     return 0.5 * (low + high)
 
 
-def sampling_ratio(curve, t_samples, *, grid=4096, per_gap=16, return_worst=False,
-                   **lfs_options):
+def sampling_ratio(curve, t_samples, *, grid=4096, per_gap=16,
+                   return_worst=False, **lfs_options):
     r"""The smallest ``r`` for which samples of a curve form an r-sample.
 
     .. math::
@@ -352,57 +359,75 @@ def sampling_ratio(curve, t_samples, *, grid=4096, per_gap=16, return_worst=Fals
     --------
     >>> from surfrec_edu import datasets
     >>> t = np.linspace(0, 2 * np.pi, 60, endpoint=False)
-    >>> r = sampling_ratio(datasets.circle(), t)   # chord/2 / radius, about pi/60
+    end = np.append(t[1:], t[0] + TWO_PI)          # the gap after sample i
     >>> bool(abs(r - np.pi / 60) < 1e-3)
     True
     """
     curve = _check_curve(curve)
-    t = np.unique(np.mod(_as_parameters(t_samples, "t_samples").ravel(), TWO_PI))
+    t = _as_parameters(t_samples, "t_samples").ravel()
+    t = np.unique(np.mod(t, TWO_PI))
     if len(t) == 0:
         raise ValueError("t_samples needs at least one sample")
-    grid, per_gap = int(grid), int(per_gap)
-    if grid < 1 or per_gap < 0:
-        raise ValueError("grid must be positive and per_gap non-negative")
+    grid = as_integer(grid, "grid", minimum=1)
+    per_gap = as_integer(per_gap, "per_gap", minimum=0)
     samples = curve.point(t)
     tree = cKDTree(samples)
 
     def ratio_at(u, lfs=None):
-        distance, _ = tree.query(curve.point(u))
-        return distance / (local_feature_size(curve, u, **lfs_options) if lfs is None else lfs)
+        """d(x(u), P) / lfs(x(u)) at the curve parameters u."""
+        if lfs is None:
+            lfs = local_feature_size(curve, u, **lfs_options)
+        return tree.query(curve.point(u))[0] / lfs
 
-    start = t
-    end = np.append(t[1:], t[0] + TWO_PI)                   # the gap after each sample
-    fractions = np.arange(1, per_gap + 1) / (per_gap + 1)
-    inner = (start[:, None] + fractions * (end - start)[:, None]).ravel()
-    cross = _crossings(curve, start, end, samples, np.roll(samples, -1, axis=0))
+    # Candidates: a grid, points inside every gap between consecutive
+    # samples, and each gap's point equidistant from its two samples.
+    end = np.append(t[1:], t[0] + TWO_PI)          # the gap after each sample
+    u_grid, lfs_grid = _grid_lfs(curve, grid, lfs_options)
+    inner = _gap_points(t, end, np.arange(1, per_gap + 1) / (per_gap + 1))
+    cross = _crossings(curve, t, end, samples, np.roll(samples, -1, axis=0))
+    candidates = np.concatenate([u_grid, inner, cross])
+    values = np.concatenate([ratio_at(u_grid, lfs_grid),
+                             ratio_at(np.concatenate([inner, cross]))])
+    # The ten worst gaps, searched again on 256 points each.
+    top = _worst_gaps(t, end, candidates, values, 10)
+    refine = _gap_points(t[top], end[top], np.linspace(0, 1, 258)[1:-1])
+    candidates = np.concatenate([candidates, refine])
+    values = np.concatenate([values, ratio_at(refine)])
+    best = int(np.argmax(values))
+    if return_worst:
+        return float(values[best]), float(np.mod(candidates[best], TWO_PI))
+    return float(values[best])
+
+
+def _grid_lfs(curve, grid, lfs_options):
+    """``grid`` parameters evenly spaced, and the lfs there (cached per curve)."""
     u_grid, _ = _grid(curve, grid)
     cache = _cache(curve)
     key = ("lfs", grid, tuple(sorted(lfs_options.items())))
     if key not in cache:
         cache[key] = local_feature_size(curve, u_grid, **lfs_options)
-    candidates = np.concatenate([u_grid, inner, cross])
-    values = np.concatenate([ratio_at(u_grid, cache[key]), ratio_at(np.concatenate([inner, cross]))])
-    # Refine the worst gaps.
-    gap_of = np.searchsorted(end, np.where(candidates < t[0], candidates + TWO_PI, candidates))
-    gap_of = np.clip(gap_of, 0, len(t) - 1)
+    return u_grid, cache[key]
+
+
+def _gap_points(start, end, fractions):
+    """The parameters at ``fractions`` of every gap ``[start, end]``, gap by gap."""
+    return (start[:, None] + fractions * (end - start)[:, None]).ravel()
+
+
+def _worst_gaps(t, end, candidates, values, count):
+    """The ``count`` gaps (indices of their first sample) with the largest value."""
+    wrapped = np.where(candidates < t[0], candidates + TWO_PI, candidates)
+    gap_of = np.clip(np.searchsorted(end, wrapped), 0, len(t) - 1)
     worst_per_gap = np.full(len(t), -np.inf)
     np.maximum.at(worst_per_gap, gap_of, values)
-    top = np.argsort(worst_per_gap)[-10:]
-    fine = np.linspace(0, 1, 258)[1:-1]
-    refine = (start[top, None] + fine * (end - start)[top, None]).ravel()
-    candidates = np.concatenate([candidates, refine])
-    values = np.concatenate([values, ratio_at(refine)])
-    best = int(np.argmax(values))
-    ratio = float(values[best])
-    if return_worst:
-        return ratio, float(np.mod(candidates[best], TWO_PI))
-    return ratio
+    return np.argsort(worst_per_gap)[-count:]
 
 
 # -------------------------------------------------------------------- r-sample
 
 
-def r_sample(curve, r, *, seed=None, jitter=0.5, max_points=1_000_000, **lfs_options):
+def r_sample(curve, r, *, seed=None, jitter=0.5, max_points=1_000_000,
+             **lfs_options):
     r"""An r-sample of a curve: every curve point within ``r lfs`` of a sample.
 
     The samples are placed evenly in the lfs-weighted arc length
@@ -456,35 +481,36 @@ def r_sample(curve, r, *, seed=None, jitter=0.5, max_points=1_000_000, **lfs_opt
     True
     """
     curve = _check_curve(curve)
-    r = _positive(r, "r")
-    jitter = float(jitter)
-    if not 0 <= jitter < 1:
-        raise ValueError(f"jitter must lie in [0, 1), got {jitter}")
+    r = as_positive(r, "r")
+    jitter = as_number(jitter, "jitter", low=0, high=1, high_open=True)
+    max_points = as_integer(max_points, "max_points", minimum=3)
     s_table, phi = _phi_table(curve, lfs_options)
-    total = phi[-1]
-
-    def place(m):
-        if seed is None:
-            positions = np.arange(m, dtype=np.float64)
-        else:
-            rng = np.random.default_rng(seed)
-            positions = np.arange(m) + rng.random() + jitter * (rng.random(m) - 0.5)
-        positions = np.mod(positions * (total / m), total)
-        return np.sort(np.mod(curve.parameter_at(np.interp(positions, phi, s_table)), TWO_PI))
-
-    m = max(3, int(np.ceil(total / (2 * r))))
+    m = max(3, int(np.ceil(phi[-1] / (2 * r))))    # spacing 2r in Phi
     for _ in range(40):
         if m > max_points:
             raise ValueError(
-                f"an r-sample with r = {r:g} of this curve needs more than max_points = "
-                f"{max_points} samples"
-            )
-        t = place(m)
+                f"an r-sample with r = {r:g} of this curve needs more than "
+                f"max_points = {max_points} samples")
+        t = _place_samples(curve, m, s_table, phi, seed, jitter)
         ratio = sampling_ratio(curve, t, **lfs_options)
         if ratio <= r:
             return curve.point(t), t
         m = max(m + 1, int(np.ceil(m * min(ratio / r, 2.0) * 1.01)))
-    raise RuntimeError("r_sample did not converge")  # pragma: no cover - ratio ~ 1/m
+    raise RuntimeError("r_sample did not converge")  # pragma: no cover
+
+
+def _place_samples(curve, m, s_table, phi, seed, jitter):
+    """``m`` parameters evenly spaced in the lfs-weighted arc length."""
+    total = phi[-1]
+    if seed is None:
+        positions = np.arange(m, dtype=np.float64)
+    else:
+        rng = np.random.default_rng(seed)
+        positions = (np.arange(m) + rng.random()
+                     + jitter * (rng.random(m) - 0.5))
+    positions = np.mod(positions * (total / m), total)
+    t = curve.parameter_at(np.interp(positions, phi, s_table))
+    return np.sort(np.mod(t, TWO_PI))
 
 
 # ------------------------------------------------------------ sampled curves

@@ -216,7 +216,7 @@ def test_r_sample_bad_input():
     for r in (0, -0.1, np.nan, np.inf):
         with pytest.raises(ValueError, match="r must be"):
             sampling.r_sample(e, r)
-    with pytest.raises(TypeError, match="r must be a number"):
+    with pytest.raises(TypeError, match="r must be a positive number"):
         sampling.r_sample(e, "0.1")
     with pytest.raises(ValueError, match="jitter"):
         sampling.r_sample(e, 0.1, seed=0, jitter=1.0)
