@@ -68,7 +68,7 @@ def main():
     local = points - middle
     edges = crust2d.crust(points)                                         # warm-up
     missing, extra = crust2d.edge_difference(edges, crust2d.polygon_edges(n))
-    vertices = crust2d._voronoi_vertices(local, Delaunay(local).simplices)
+    vertices = crust2d.clipped_voronoi_vertices(local, Delaunay(local).simplices)
     together = np.vstack([local, vertices])
 
     if args.profile:

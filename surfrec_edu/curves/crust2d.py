@@ -34,12 +34,18 @@ References
 from typing import NamedTuple
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
+from . import sampling
 from ..foundations import voronoi
 from .._validation import as_delaunay_input, as_edges
 
 __all__ = [
     "crust",
+    "crust_triangulation",
+    "clipped_voronoi_vertices",
     "nn_crust",
     "voronoi_filtering",
     "VoronoiFiltering",
@@ -103,9 +109,8 @@ def _delaunay_keeping_samples(points, n_samples):
     Qhull's option ``QJ``, is no cure: on such input Qhull raises the joggle
     until the triangulation no longer separates the samples.)
     """
-    from scipy.spatial import Delaunay, cKDTree
-
-    simplices = Delaunay(points).simplices.astype(np.int64, copy=False)
+    tri = voronoi.delaunay(points)
+    simplices = tri.simplices.astype(np.int64, copy=False)
     used = np.zeros(len(points), dtype=bool)
     used[simplices.ravel()] = True
     missing = np.flatnonzero(~used[:n_samples])
@@ -146,10 +151,6 @@ def _sorted_unique_rows(edges):
 
 def _merge_close(vertices, tolerance):
     """Replace each cluster of points closer than ``tolerance`` by one of them."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
-
     if len(vertices) < 2:
         return vertices
     pairs = cKDTree(vertices).query_pairs(tolerance, output_type="ndarray")
@@ -163,13 +164,24 @@ def _merge_close(vertices, tolerance):
     return vertices[np.sort(first)]
 
 
-def _voronoi_vertices(points, simplices):
+def clipped_voronoi_vertices(points, simplices):
     """The Voronoi vertices of the samples, ready to be triangulated with them.
 
     Circumcentres of the Delaunay triangles, without the non-finite ones of
     degenerate triangles; the far ones pulled in to ``CLIP_DISTANCE``
     diagonals from the centre of the bounding box (same direction); then
     clusters closer than ``MERGE_TOLERANCE`` diagonals merged into one.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2)
+        Checked samples.
+    simplices : ndarray of int, shape (t, 3)
+        Their Delaunay triangles.
+
+    Returns
+    -------
+    vertices : ndarray, shape (k, 2)
     """
     centers = voronoi.circumcenters(points, simplices)
     centers = centers[np.isfinite(centers).all(axis=1)]
@@ -180,7 +192,8 @@ def _voronoi_vertices(points, simplices):
     distance = np.sqrt((offset * offset).sum(axis=1))
     far = distance > CLIP_DISTANCE * diagonal
     if far.any():
-        centers[far] = middle + offset[far] * (CLIP_DISTANCE * diagonal / distance[far])[:, None]
+        scale = CLIP_DISTANCE * diagonal / distance[far]
+        centers[far] = middle + offset[far] * scale[:, None]
     return _merge_close(centers, MERGE_TOLERANCE * diagonal)
 
 
@@ -219,10 +232,10 @@ def voronoi_filtering(points):
     >>> len(result.edges), bool(np.all(result.circle_radii > 0))
     (40, True)
     """
-    points = as_delaunay_input(points, dim=2)
-    middle, edges, vertices, simplices = _crust_core(points)
-    n = len(points)
-    everything = np.vstack([points - middle, vertices])
+    middle, edges, vertices, simplices = crust_triangulation(points)
+    local = np.asarray(points, dtype=np.float64) - middle   # checked above
+    n = len(local)
+    everything = np.vstack([local, vertices])
     centers, radii = _smallest_empty_circles(everything, simplices, edges, n)
     return VoronoiFiltering(edges, vertices + middle, simplices, centers + middle, radii)
 
@@ -274,20 +287,36 @@ def _smallest_empty_circles(everything, simplices, edges, n):
     return center, np.linalg.norm(center - p, axis=1)
 
 
-def _crust_core(points):
-    """The crust of checked points.
+def crust_triangulation(points):
+    """The Delaunay triangulation of samples and Voronoi vertices; the crust.
 
-    Returns the centre ``middle`` of the bounding box (the work is done on
-    ``points - middle``, which Qhull resolves best), the crust edges, the
-    Voronoi vertices (relative to ``middle``) and the triangles of the
-    Delaunay triangulation of samples and Voronoi vertices.
+    Parameters
+    ----------
+    points : array_like, shape (n, 2)
+        The samples: at least 3, no duplicates, not all collinear.
+
+    Returns
+    -------
+    middle : ndarray, shape (2,)
+        The centre of the bounding box; the work is done on
+        ``points - middle``, which Qhull resolves best.
+    edges : ndarray of int64, shape (m, 2)
+        The crust edges (as :func:`crust` returns them).
+    vertices : ndarray, shape (k, 2)
+        The Voronoi vertices, relative to ``middle``.
+    simplices : ndarray of int64, shape (t, 3)
+        The Delaunay triangles of samples (indices ``< n``) and Voronoi
+        vertices (index ``n + j`` is vertex ``j``) together.
     """
+    points = as_delaunay_input(points, dim=2)
     n = len(points)
     middle = 0.5 * (points.min(axis=0) + points.max(axis=0))
     local = points - middle
-    vertices = _voronoi_vertices(local, voronoi.delaunay(local).simplices)
+    tri = voronoi.delaunay(local)
+    vertices = clipped_voronoi_vertices(local, tri.simplices)
     simplices = _delaunay_keeping_samples(np.vstack([local, vertices]), n)
-    return middle, _unique_edges(simplices, n_keep=n), vertices, simplices
+    edges = _unique_edges(simplices, n_keep=n)      # both ends samples
+    return middle, edges, vertices, simplices
 
 
 def crust(points):
@@ -345,8 +374,7 @@ def crust(points):
     >>> crust(np.column_stack([np.cos(t), np.sin(t)]))[:3].tolist()
     [[0, 1], [0, 11], [1, 2]]
     """
-    points = as_delaunay_input(points, dim=2)
-    return _crust_core(points)[1]
+    return crust_triangulation(points)[1]
 
 
 # --------------------------------------------------------------------------- the NN-crust
@@ -422,7 +450,9 @@ def nn_crust(points, *, return_neighbours=False):
     towards_nearest = points[nearest[start]] - points[start]
     opposite = (vector * towards_nearest).sum(axis=1) < 0
     start_o, end_o = start[opposite], end[opposite]
-    first_o = np.r_[True, start_o[1:] != start_o[:-1]] if len(start_o) else np.zeros(0, bool)
+    first_o = np.zeros(len(start_o), dtype=bool)
+    first_o[:1] = True
+    first_o[1:] = start_o[1:] != start_o[:-1]
     half = np.full(n, -1, dtype=np.int64)
     half[start_o[first_o]] = end_o[first_o]
     index = np.arange(n)
@@ -558,10 +588,6 @@ def union_sampling_ratio(curves, parameters, *, n_dense=8192):
     >>> bool(union_sampling_ratio([outer, inner], [t, t]) > 0.06)   # lfs is 0.5, not 1
     True
     """
-    from scipy.spatial import cKDTree
-
-    from . import sampling
-
     curves, parameters = list(curves), [np.asarray(t, dtype=float).ravel() for t in parameters]
     if not curves or len(curves) != len(parameters):
         raise ValueError("give one array of sample parameters per curve, and at least one curve")
