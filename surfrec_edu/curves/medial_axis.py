@@ -436,8 +436,8 @@ def distance_to_medial_axis(shape, points):
     >>> distance_to_medial_axis(datasets.torus(1.0, 0.25), [[1.0, 0, 0.5], [0, 0, 0.3]])
     array([0.5, 0. ])
     """
-    # Inside the function to avoid a cycle: datasets builds the ellipse's
-    # medial axis with this module.
+    # datasets builds the ellipse's medial axis with this module: importing
+    # it here, not at the top, avoids an import cycle.
     from .. import datasets
 
     if isinstance(shape, datasets.Ellipse):
