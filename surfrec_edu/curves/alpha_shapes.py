@@ -60,6 +60,9 @@ __all__ = [
     "alpha_filtration",
     "alpha_complex",
     "alpha_shape",
+    "face_alpha_values",
+    "is_attached",
+    "inherited_alpha",
 ]
 
 #: A point counts as inside a smallest circumsphere of squared radius ``r2``
@@ -226,11 +229,15 @@ class AlphaFiltration:
         alpha = _as_alpha(alpha)
         coface, face = self._coface_pairs
         if self.dim == 2:
-            face_alpha, coface_alpha, faces = self.edge_alpha, self.triangle_alpha, self.edges
+            faces, face_alpha = self.edges, self.edge_alpha
+            coface_alpha = self.triangle_alpha
         else:
-            face_alpha, coface_alpha, faces = self.triangle_alpha, self.tetrahedron_alpha, self.triangles
+            faces, face_alpha = self.triangles, self.triangle_alpha
+            coface_alpha = self.tetrahedron_alpha
         kept = face_alpha <= alpha
-        count = np.bincount(face[coface_alpha[coface] <= alpha], minlength=len(faces))
+        # How many cofaces of the complex each face bounds.
+        inside = face[coface_alpha[coface] <= alpha]
+        count = np.bincount(inside, minlength=len(faces))
         boundary = kept & ((count == 1) | ((count == 0) & singular))
         return faces[boundary]
 
@@ -292,13 +299,28 @@ def _triangle_spheres_3d(points, triangles):
     return a + offset, r2
 
 
-def _attached(points, tree, center, r2, face, other):
-    """Which smallest circumspheres (centres, squared radii) have a point inside.
+def is_attached(points, tree, center, r2, face, other):
+    """Which smallest circumspheres have a point inside.
 
     First the cheap local test: a vertex ``other`` of a coface of face
     ``face`` inside. Then, for the spheres that passed it, a query of all
     the points: the nearest point to the centre is inside exactly when some
     point is.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, d)
+    tree : scipy.spatial.cKDTree
+        Of ``points``.
+    center, r2 : ndarray, shapes (f, d) and (f,)
+        The faces' smallest circumspheres: centres, squared radii.
+    face, other : ndarray of int, shape (i,)
+        Per (coface, face) incidence: the face, and a vertex of the coface
+        not in the face.
+
+    Returns
+    -------
+    attached : ndarray of bool, shape (f,)
     """
     limit = r2 * (1 - ATTACHED_RTOL)
     distance = ((points[other] - center[face]) ** 2).sum(axis=1)
@@ -310,11 +332,60 @@ def _attached(points, tree, center, r2, face, other):
     return attached
 
 
-def _inherit(own, attached, coface_values, coface, face, n_faces):
-    """Alpha values: the own radius if unattached, else the smallest coface value."""
+def inherited_alpha(own, attached, coface_values, coface, face, n_faces):
+    """Alpha values: the own radius if unattached, else the smallest coface's.
+
+    Parameters
+    ----------
+    own : ndarray, shape (f,)
+        The radii of the faces' smallest circumspheres.
+    attached : ndarray of bool, shape (f,)
+    coface_values : ndarray
+        The alpha values of the cofaces.
+    coface, face : ndarray of int, shape (i,)
+        The (coface, face) incidences.
+    n_faces : int
+
+    Returns
+    -------
+    alpha : ndarray, shape (f,)
+    """
     smallest = np.full(n_faces, np.inf)
     np.minimum.at(smallest, face, coface_values[coface])
     return np.where(attached, smallest, own)
+
+
+def face_alpha_values(points, tree, cofaces, coface_alpha, size):
+    """The faces with ``size`` vertices of cofaces, and their alpha values.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, d)
+    tree : scipy.spatial.cKDTree
+        Of ``points``.
+    cofaces : ndarray of int64, shape (c, size + 1)
+        Sorted rows.
+    coface_alpha : ndarray, shape (c,)
+    size : int
+        2 (edges) or 3 (triangles of tetrahedra).
+
+    Returns
+    -------
+    faces : ndarray of int64, shape (f, size)
+    alpha : ndarray, shape (f,)
+    attached : ndarray of bool, shape (f,)
+    pairs : tuple of two ndarrays of int, shape (i,)
+        The (coface, face) incidences.
+    """
+    faces, coface, face, other = _faces(cofaces, size)
+    if size == 2:
+        center, r2 = _edge_spheres(points, faces)
+    else:
+        center, r2 = _triangle_spheres_3d(points, faces)
+    attached = is_attached(points, tree, center, r2, face, other)
+    alpha = inherited_alpha(np.sqrt(r2), attached, coface_alpha, coface, face,
+                            len(faces))
+    return faces, alpha, attached, (coface, face)
 
 
 def alpha_filtration(points):
@@ -351,46 +422,36 @@ def alpha_filtration(points):
     --------
     >>> square = [[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5]]
     >>> f = alpha_filtration(square)
-    >>> np.round(np.sort(f.edge_alpha), 3).tolist()   # four spokes, four sides
+    >>> np.round(np.sort(f.edge_alpha), 3).tolist()  # 4 spokes, 4 sides
     [0.354, 0.354, 0.354, 0.354, 0.5, 0.5, 0.5, 0.5]
     >>> f.shape(0.6).tolist()
     [[0, 1], [0, 3], [1, 2], [2, 3]]
     """
     points = as_delaunay_input(points, dim=(2, 3))
-    d = points.shape[1]
     middle = 0.5 * (points.min(axis=0) + points.max(axis=0))
-    local = points - middle                      # what Qhull and the spheres see
+    local = points - middle               # what Qhull and the spheres see
     top = np.asarray(voronoi.delaunay(local).simplices, dtype=np.int64)
     top_alpha = voronoi.circumradii(local, top)
+    top = np.sort(top, axis=1)
+    order = np.lexsort(top.T[::-1])
+    top, top_alpha = top[order], top_alpha[order]
     tree = cKDTree(local)
-    if d == 2:
-        triangles, triangle_alpha = np.sort(top, axis=1), top_alpha
-        order = np.lexsort(triangles.T[::-1])
-        triangles, triangle_alpha = triangles[order], triangle_alpha[order]
+    if points.shape[1] == 2:
+        triangles, triangle_alpha = top, top_alpha
         triangle_attached = np.zeros(len(triangles), dtype=bool)
-        tetrahedra, tetrahedron_alpha = np.zeros((0, 4), np.int64), np.zeros(0)
-        edges, coface, face, other = _faces(triangles, 2)
-        center, r2 = _edge_spheres(local, edges)
-        edge_attached = _attached(local, tree, center, r2, face, other)
-        edge_alpha = _inherit(np.sqrt(r2), edge_attached, triangle_alpha, coface, face, len(edges))
-        pairs = (coface, face)
+        tetrahedra = np.zeros((0, 4), np.int64)
+        tetrahedron_alpha = np.zeros(0)
+        edges, edge_alpha, edge_attached, pairs = face_alpha_values(
+            local, tree, triangles, triangle_alpha, 2)
     else:
-        tetrahedra = np.sort(top, axis=1)
-        order = np.lexsort(tetrahedra.T[::-1])
-        tetrahedra, tetrahedron_alpha = tetrahedra[order], top_alpha[order]
-        triangles, coface, face, other = _faces(tetrahedra, 3)
-        center, r2 = _triangle_spheres_3d(local, triangles)
-        triangle_attached = _attached(local, tree, center, r2, face, other)
-        triangle_alpha = _inherit(np.sqrt(r2), triangle_attached, tetrahedron_alpha, coface, face,
-                                  len(triangles))
-        pairs = (coface, face)
-        edges, e_coface, e_face, e_other = _faces(triangles, 2)
-        center, r2 = _edge_spheres(local, edges)
-        edge_attached = _attached(local, tree, center, r2, e_face, e_other)
-        edge_alpha = _inherit(np.sqrt(r2), edge_attached, triangle_alpha, e_coface, e_face,
-                              len(edges))
-    return AlphaFiltration(points, edges, edge_alpha, edge_attached, triangles, triangle_alpha,
-                           triangle_attached, tetrahedra, tetrahedron_alpha, pairs)
+        tetrahedra, tetrahedron_alpha = top, top_alpha
+        triangles, triangle_alpha, triangle_attached, pairs = \
+            face_alpha_values(local, tree, tetrahedra, tetrahedron_alpha, 3)
+        edges, edge_alpha, edge_attached, _ = face_alpha_values(
+            local, tree, triangles, triangle_alpha, 2)
+    return AlphaFiltration(points, edges, edge_alpha, edge_attached,
+                           triangles, triangle_alpha, triangle_attached,
+                           tetrahedra, tetrahedron_alpha, pairs)
 
 
 def alpha_complex(points, alpha):
