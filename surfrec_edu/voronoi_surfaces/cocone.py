@@ -38,18 +38,17 @@ import numpy as np
 
 from . import manifold
 from ..foundations import voronoi
-from .._validation import as_reconstruction_input
+from .._validation import as_number, as_reconstruction_input
 from .poles import poles as _poles
 
-__all__ = ["MEMORY_PER_POINT", "segment_meets_cocone", "cocone_candidates", "CoconeResult",
-           "cocone"]
+__all__ = ["MEMORY_PER_POINT", "line_meets_cocone", "segment_meets_cocone",
+           "dual_edge_lines", "cocone_candidates", "CoconeResult", "cocone"]
 
 
 def _check_theta(theta):
-    theta = float(theta)
-    if not 0 < theta < np.pi / 2:
-        raise ValueError(f"theta must lie in (0, pi/2), got {theta}")
-    return theta
+    """The cocone angle, in (0, pi/2)."""
+    return as_number(theta, "theta", low=0, high=np.pi / 2, low_open=True,
+                     high_open=True)
 
 
 #: Peak memory of :func:`cocone` per input point, in bytes, with a safety
@@ -63,14 +62,29 @@ MEMORY_PER_POINT = 14_000
 
 
 
-def _line_meets_cocone(origin, direction, lo, hi, sites, normals, sin2):
+def line_meets_cocone(origin, direction, lo, hi, sites, normals, sin2):
     """Whether ``origin + u * direction``, u in [lo, hi], meets the cocones.
+
+    See :func:`segment_meets_cocone` for the quadratic ``A u^2 + B u + C``.
 
     ``direction`` has unit length and ``origin`` is the point of the line
     nearest to each site, so ``(origin - site) . direction = 0``: the
     quadratic's coefficients are then of the size of the distance from the
     site to the line, even when the interval reaches far out (Voronoi edges
     of nearly flat tetrahedra end a million diagonals away).
+
+    Parameters
+    ----------
+    origin, direction : ndarray, shape (k, 3)
+    lo, hi : ndarray, shape (k,)
+        The interval of ``u``; infinite ends for rays and lines.
+    sites, normals : ndarray, shape (k, 3)
+    sin2 : float
+        ``sin(theta)**2``.
+
+    Returns
+    -------
+    meets : ndarray of bool, shape (k,)
     """
     a = origin - sites
     av = np.einsum("ij,ij->i", a, normals)
@@ -84,10 +98,13 @@ def _line_meets_cocone(origin, direction, lo, hi, sites, normals, sin2):
         meets = (f_lo <= 0) | (f_hi <= 0)
         safe_a = np.where(A > 0, A, 1.0)
         u_star = -B / (2 * safe_a)
-        meets |= (A > 0) & (u_star > lo) & (u_star < hi) & (C - B * B / (4 * safe_a) <= 0)
-        unbounded_lo, unbounded_hi = np.isneginf(lo), np.isposinf(hi)
-        meets |= (A < 0) & (unbounded_lo | unbounded_hi)
-        meets |= (A == 0) & ((unbounded_hi & (B < 0)) | (unbounded_lo & (B > 0)))
+        # A convex f: its minimum inside the interval.
+        low_minimum = C - B * B / (4 * safe_a) <= 0
+        meets |= (A > 0) & (u_star > lo) & (u_star < hi) & low_minimum
+        # A concave or linear f: far out on an unbounded interval.
+        out_lo, out_hi = np.isneginf(lo), np.isposinf(hi)
+        meets |= (A < 0) & (out_lo | out_hi)
+        meets |= (A == 0) & ((out_hi & (B < 0)) | (out_lo & (B > 0)))
     return meets
 
 
@@ -142,7 +159,8 @@ def segment_meets_cocone(start, step, sites, normals, theta, *, ray=None):
     origin = start + shift[:, None] * direction
     lo = -shift
     hi = np.where(ray, np.inf, length - shift)
-    return ok & _line_meets_cocone(origin, direction, lo, hi, sites, normals, np.sin(theta) ** 2)
+    return ok & line_meets_cocone(origin, direction, lo, hi, sites, normals,
+                                  np.sin(theta) ** 2)
 
 
 def cocone_candidates(points, theta=np.pi / 8, *, tri=None, pole_data=None):
@@ -181,13 +199,44 @@ def cocone_candidates(points, theta=np.pi / 8, *, tri=None, pole_data=None):
     points = np.asarray(tri.points, float)
     edges = voronoi.voronoi_edges(tri)
     f = edges.facets
+    centre, normal, lo, hi = dual_edge_lines(points, edges)
+    # A candidate: its dual Voronoi edge meets the cocones of all 3 corners.
+    sin2 = np.sin(theta) ** 2
+    mask = np.isfinite(centre).all(axis=1)
+    for corner in range(3):
+        site = f[:, corner]
+        mask &= line_meets_cocone(centre, normal, lo, hi, points[site],
+                                  pole_data.normal_plus[site], sin2)
+    return mask, edges
+
+
+def dual_edge_lines(points, edges):
+    """The dual Voronoi edges of Delaunay triangles, as lines and intervals.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 3)
+    edges : voronoi.VoronoiEdges
+        The triangles (``edges.facets``) and their dual Voronoi edges.
+
+    Returns
+    -------
+    centre, normal : ndarray, shape (k, 3)
+        Each triangle's circumcentre and unit normal: the edge lies on
+        ``centre + u * normal``.
+    lo, hi : ndarray, shape (k,)
+        Its interval of ``u`` (infinite ends for rays, and on both sides
+        for an exactly flat tetrahedron).
+    """
+    f = edges.facets
     q0, q1, q2 = points[f[:, 0]], points[f[:, 1]], points[f[:, 2]]
     a, b = q1 - q0, q2 - q0
     axb = np.cross(a, b)
     area2 = np.einsum("ij,ij->i", axb, axb)
     with np.errstate(invalid="ignore", divide="ignore"):
         centre = q0 + (np.einsum("ij,ij->i", a, a)[:, None] * np.cross(b, axb)
-                       + np.einsum("ij,ij->i", b, b)[:, None] * np.cross(axb, a)) / (2 * area2[:, None])
+                       + np.einsum("ij,ij->i", b, b)[:, None] * np.cross(axb, a)
+                       ) / (2 * area2[:, None])
         normal = axb / np.sqrt(area2)[:, None]
     with np.errstate(invalid="ignore"):
         u0 = np.einsum("ij,ij->i", edges.start - centre, normal)
@@ -198,13 +247,7 @@ def cocone_candidates(points, theta=np.pi / 8, *, tri=None, pole_data=None):
     unknown = np.isnan(u0) | np.isnan(u1)          # an exactly flat tetrahedron
     lo = np.where(unknown, -np.inf, lo)
     hi = np.where(unknown, np.inf, hi)
-    sin2 = np.sin(theta) ** 2
-    mask = np.isfinite(centre).all(axis=1)
-    for corner in range(3):
-        site = f[:, corner]
-        mask &= _line_meets_cocone(centre, normal, lo, hi, points[site],
-                                   pole_data.normal_plus[site], sin2)
-    return mask, edges
+    return centre, normal, lo, hi
 
 
 class CoconeResult(NamedTuple):
@@ -272,7 +315,8 @@ def cocone(points, theta=np.pi / 8, *, extract_manifold=True, repair=True,
     (True, 2)
     """
     theta = _check_theta(theta)
-    points = as_reconstruction_input(points, what="cocone", bytes_per_point=MEMORY_PER_POINT)
+    points = as_reconstruction_input(points, what="cocone",
+                                     bytes_per_point=MEMORY_PER_POINT)
     centred = points - (points.min(axis=0) + points.max(axis=0)) / 2
     tri = voronoi.delaunay(centred)
     mask, edges = cocone_candidates(centred, theta, tri=tri)
@@ -280,8 +324,8 @@ def cocone(points, theta=np.pi / 8, *, extract_manifold=True, repair=True,
     extraction = None
     faces = candidates
     if extract_manifold:
-        extraction = manifold.extract_manifold(tri, mask,
-                                               triangles=(edges.facets, edges.simplices))
+        extraction = manifold.extract_manifold(
+            tri, mask, triangles=(edges.facets, edges.simplices))
         faces = extraction.faces
         if repair and extraction.method == "walk":
             faces = manifold.fill_gaps(centred, faces, candidates)

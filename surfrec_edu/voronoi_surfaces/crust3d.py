@@ -37,11 +37,11 @@ from typing import NamedTuple
 import numpy as np
 from scipy import sparse
 from scipy.sparse import csgraph
-from scipy.spatial import Delaunay, QhullError, cKDTree
+from scipy.spatial import cKDTree
 
 from . import manifold
 from ..foundations import voronoi
-from .._validation import as_reconstruction_input
+from .._validation import as_number, as_reconstruction_input
 from .poles import poles as _poles
 
 __all__ = ["MEMORY_PER_POINT", "pole_set", "crust_candidates", "filter_by_normals", "CrustResult",
@@ -89,22 +89,6 @@ def pole_set(points, pole_data, *, merge_tol=1e-4):
     return merged[~near_sample]
 
 
-def _delaunay_keeping_samples(points, n_samples):
-    """Delaunay of samples then poles; ValueError if Qhull drops a sample."""
-    try:
-        tri = Delaunay(points)
-    except QhullError as error:
-        summary = " ".join(str(error).split("\n", 2)[:2]).strip()
-        raise ValueError(f"Qhull could not triangulate samples and poles: {summary}") from None
-    used = np.zeros(len(points), dtype=bool)
-    used[tri.simplices.ravel()] = True
-    if not used[:n_samples].all():
-        missing = np.flatnonzero(~used[:n_samples])
-        raise ValueError(f"Qhull dropped {len(missing)} of the {n_samples} samples from the "
-                         f"triangulation with the poles (first: {int(missing[0])})")
-    return tri
-
-
 def crust_candidates(points, pole_data, *, merge_tol=1e-4):
     """Delaunay triangles of samples and poles whose vertices are all samples.
 
@@ -125,7 +109,7 @@ def crust_candidates(points, pole_data, *, merge_tol=1e-4):
     """
     extra = pole_set(points, pole_data, merge_tol=merge_tol)
     n = len(points)
-    tri = _delaunay_keeping_samples(np.vstack([points, extra]), n)
+    tri = voronoi.delaunay(np.vstack([points, extra]))   # every point used
     simplices = np.asarray(tri.simplices, dtype=np.int64)
     # The triangle opposite corner j of a tetrahedron is a candidate when its
     # other three corners are samples; it is listed once, from the lower of
@@ -160,9 +144,8 @@ def filter_by_normals(points, faces, normals, theta=np.pi / 8):
     -------
     keep : ndarray of bool, shape (m,)
     """
-    theta = float(theta)
-    if not 0 < theta < np.pi / 3:
-        raise ValueError(f"theta must lie in (0, pi/3), got {theta}")
+    theta = as_number(theta, "theta", low=0, high=np.pi / 3, low_open=True,
+                      high_open=True)
     p = points[faces]                                       # (m, 3, 3)
     normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
@@ -170,7 +153,8 @@ def filter_by_normals(points, faces, normals, theta=np.pi / 8):
     # Triangle angle at each corner.
     u = p[:, [1, 2, 0]] - p
     v = p[:, [2, 0, 1]] - p
-    cos_corner = np.einsum("mkj,mkj->mk", u, v) / (np.linalg.norm(u, axis=2) * np.linalg.norm(v, axis=2))
+    lengths = np.linalg.norm(u, axis=2) * np.linalg.norm(v, axis=2)
+    cos_corner = np.einsum("mkj,mkj->mk", u, v) / lengths
     largest = np.argmin(cos_corner, axis=1)
     limit = np.full(faces.shape, np.cos(1.5 * theta))
     limit[np.arange(len(faces)), largest] = np.cos(theta)
@@ -202,9 +186,9 @@ class CrustResult(NamedTuple):
     extraction: object
 
 
-def crust(points, *, normal_filter=True, theta=np.pi / 8, trim=True, extract_manifold=True,
-          merge_tol=1e-4, return_stages=False):
-    """Reconstruct a surface with the 3D crust (Amenta, Bern, Kamvysselis 1998).
+def crust(points, *, normal_filter=True, theta=np.pi / 8, trim=True,
+          extract_manifold=True, merge_tol=1e-4, return_stages=False):
+    """Reconstruct a surface with the 3D crust (Amenta, Bern, Kamvysselis).
 
     Parameters
     ----------
@@ -237,8 +221,8 @@ def crust(points, *, normal_filter=True, theta=np.pi / 8, trim=True, extract_man
     Raises
     ------
     TypeError, ValueError
-        Fewer than 5 points, duplicates, coplanar points, NaN; Qhull dropping
-        a sample from the triangulation with the poles.
+        Fewer than 5 points, duplicates, coplanar points, NaN; Qhull
+        dropping a point from the triangulation with the poles.
     MemoryError
         :class:`~surfrec_edu._validation.InsufficientMemoryError`, at once,
         when :data:`MEMORY_PER_POINT` times the number of points is more
@@ -252,16 +236,23 @@ def crust(points, *, normal_filter=True, theta=np.pi / 8, trim=True, extract_man
     >>> mesh.is_closed(faces), mesh.euler_characteristic(faces)
     (True, 2)
     """
-    points = as_reconstruction_input(points, what="crust", bytes_per_point=MEMORY_PER_POINT)
+    points = as_reconstruction_input(points, what="crust",
+                                     bytes_per_point=MEMORY_PER_POINT)
+    if normal_filter:
+        theta = as_number(theta, "theta", low=0, high=np.pi / 3,
+                          low_open=True, high_open=True)
     centred = points - (points.min(axis=0) + points.max(axis=0)) / 2
     tri = voronoi.delaunay(centred)
     pole_data = _poles(centred, tri=tri)
-    candidates, n_poles = crust_candidates(centred, pole_data, merge_tol=merge_tol)
+    # Candidates: Delaunay triangles of samples and poles, all three samples.
+    candidates, n_poles = crust_candidates(centred, pole_data,
+                                           merge_tol=merge_tol)
     counts = {"poles": n_poles, "candidates": len(candidates)}
     filtered = candidates
     if normal_filter:
-        filtered = candidates[filter_by_normals(centred, candidates, pole_data.normal_plus,
-                                                 theta)]
+        keep = filter_by_normals(centred, candidates, pole_data.normal_plus,
+                                 theta)
+        filtered = candidates[keep]
     counts["normal_filter"] = len(filtered)
     trimmed = filtered
     if trim:
@@ -269,15 +260,14 @@ def crust(points, *, normal_filter=True, theta=np.pi / 8, trim=True, extract_man
     counts["trim"] = len(trimmed)
     faces, extraction = trimmed, None
     if extract_manifold:
-        # If the flood fill leaks (an open or undersampled surface, which
-        # full trimming also eats from its rim), walk over all the candidates
-        # instead (pruned for a few rounds only): the walk needs a candidate
-        # set without holes, and near the rim of an open surface the pole
-        # vectors are unreliable, so the normal filter cuts holes there.
-        extraction = manifold.extract_manifold(tri, trimmed, method="auto", min_used=0.9,
-                                               walk_candidates=candidates)
+        # Where the flood fill leaks (an open surface), walk over all the
+        # candidates: the normal filter cuts holes near an open rim.
+        extraction = manifold.extract_manifold(
+            tri, trimmed, method="auto", min_used=0.9,
+            walk_candidates=candidates)
         faces = extraction.faces
     counts["manifold"] = len(faces)
     if return_stages:
-        return CrustResult(faces, counts, candidates, filtered, trimmed, extraction)
+        return CrustResult(faces, counts, candidates, filtered, trimmed,
+                           extraction)
     return faces

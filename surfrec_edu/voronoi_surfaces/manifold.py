@@ -405,8 +405,9 @@ def _candidate_mask(candidates, faces, n, lookup=None):
     return mask, int(np.sum(~found))
 
 
-def extract_manifold(tri, candidates, *, method="auto", min_used=0.9, max_pinch_rounds=50,
-                     triangles=None, prune_rounds=3, walk_candidates=None):
+def extract_manifold(tri, candidates, *, method="auto", min_used=0.9,
+                     max_pinch_rounds=50, triangles=None, prune_rounds=3,
+                     walk_candidates=None):
     """The boundary of the outside region, flood-filled across non-candidates.
 
     Parameters
@@ -466,7 +467,7 @@ def extract_manifold(tri, candidates, *, method="auto", min_used=0.9, max_pinch_
     >>> points = datasets.ellipsoid().sample(300, seed=0).points
     >>> tri = voronoi.delaunay(points)
     >>> faces, tets = delaunay_triangles(tri)
-    >>> hull = tets[:, 1] < 0        # a convex sample: the hull is the surface
+    >>> hull = tets[:, 1] < 0        # a convex sample: the hull is it
     >>> result = extract_manifold(tri, hull)
     >>> _mesh.is_closed(result.faces), result.used_fraction
     (True, 1.0)
@@ -474,36 +475,94 @@ def extract_manifold(tri, candidates, *, method="auto", min_used=0.9, max_pinch_
     points = np.asarray(tri.points, dtype=float)
     if points.ndim != 2 or points.shape[1] != 3:
         raise ValueError("extract_manifold needs a 3D triangulation")
+    if method not in ("auto", "flood", "walk"):
+        raise ValueError("method must be 'auto', 'flood' or 'walk', "
+                         f"got {method!r}")
     simplices = np.asarray(tri.simplices, dtype=np.int64)
     n, t = len(points), len(simplices)
     if triangles is None:
         faces, tets = delaunay_triangles(tri)
     else:
         faces, tets = (np.asarray(a, dtype=np.int64) for a in triangles)
-    if method not in ("auto", "flood", "walk"):
-        raise ValueError(f"method must be 'auto', 'flood' or 'walk', got {method!r}")
     lookup = {}
     mask, n_unmatched = _candidate_mask(candidates, faces, n, lookup)
-    inf = t                                          # the node at infinity
+    outside, out_faces, rounds = np.zeros(t, dtype=bool), faces[:0], 0
+    if method != "walk":
+        # Flood from infinity across non-candidates; repair pinches.
+        leak = min_used if method == "auto" else None
+        outside, out_faces, rounds = _flood_and_repair(
+            points, simplices, faces, tets, mask, leak, max_pinch_rounds)
+    used = _used_fraction(out_faces, n)
+    flood = Extraction(out_faces, outside, used, n_unmatched, rounds,
+                       "flood", used)
+    if method == "flood" or (method == "auto" and used >= min_used):
+        return flood
+    # The walk, seeded by the candidate hull triangles oriented outward.
+    if walk_candidates is not None:
+        mask = _candidate_mask(walk_candidates, faces, n, lookup)[0]
+    hull = mask & (tets[:, 1] < 0)
+    seeds, _ = _boundary(faces[hull], tets[hull], np.zeros(t, dtype=bool),
+                         simplices, points)
+    walked = _walk(points, faces[mask], seeds, 1.5 * np.pi, prune_rounds)
+    return Extraction(walked, outside, _used_fraction(walked, n),
+                      n_unmatched, 0, "walk", used)
+
+
+def _used_fraction(faces, n):
+    """The fraction of the ``n`` vertices that ``faces`` uses."""
+    used = np.zeros(n, dtype=bool)
+    used[faces.ravel()] = True
+    return float(used.mean())
+
+
+def flood_fill(tets, blocked, n_tets):
+    """The tetrahedra reached from infinity across unblocked triangles.
+
+    Parameters
+    ----------
+    tets : ndarray of int64, shape (k, 2)
+        The two tetrahedra of each triangle (-1: infinity, on the hull).
+    blocked : ndarray of bool, shape (k,)
+        The triangles the flood may not cross (the candidates).
+    n_tets : int
+
+    Returns
+    -------
+    outside : ndarray of bool, shape (n_tets,)
+    """
+    inf = n_tets                                     # the node at infinity
     other = np.where(tets[:, 1] >= 0, tets[:, 1], inf)
+    open_ = ~blocked
+    graph = sparse.coo_matrix(
+        (np.ones(int(open_.sum())), (tets[open_, 0], other[open_])),
+        shape=(n_tets + 1, n_tets + 1))
+    labels = csgraph.connected_components(graph, directed=False)[1]
+    return labels[:n_tets] == labels[inf]
+
+
+def _flood_and_repair(points, simplices, faces, tets, mask, leak, max_rounds):
+    """Flood fill, then seal the outside tetrahedra at pinches and repeat.
+
+    ``leak``: stop after the first fill if it used fewer than this fraction
+    of the samples (the walk takes over). Returns ``outside``, the boundary
+    faces and the number of repair rounds.
+    """
+    n, t = len(points), len(simplices)
     blocked = mask.copy()
     rounds = 0
-    used = np.zeros(n, dtype=bool)
-    while method != "walk":
-        open_ = ~blocked
-        graph = sparse.coo_matrix((np.ones(int(open_.sum())), (tets[open_, 0], other[open_])),
-                                  shape=(t + 1, t + 1))
-        labels = csgraph.connected_components(graph, directed=False)[1]
-        outside = labels[:t] == labels[inf]
-        out_faces, on = _boundary(faces, tets, outside, simplices, points)
-        if method == "auto" and rounds == 0:
-            used[:] = False
-            used[out_faces.ravel()] = True
-            if used.mean() < min_used:
-                break                   # leaked: no point repairing pinches, walk instead
-        bad_edges = _mesh.nonmanifold_edges(out_faces) if len(out_faces) else np.zeros((0, 2), int)
-        bad_vertices = _mesh.nonmanifold_vertices(out_faces) if len(out_faces) else np.zeros(0, int)
-        if (len(bad_edges) == 0 and len(bad_vertices) == 0) or rounds >= max_pinch_rounds:
+    while True:
+        outside = flood_fill(tets, blocked, t)
+        out_faces, _ = _boundary(faces, tets, outside, simplices, points)
+        if leak is not None and rounds == 0 \
+                and _used_fraction(out_faces, n) < leak:
+            break            # leaked: no point repairing pinches, walk instead
+        if len(out_faces):
+            bad_edges = _mesh.nonmanifold_edges(out_faces)
+            bad_vertices = _mesh.nonmanifold_vertices(out_faces)
+        else:
+            bad_edges, bad_vertices = np.zeros((0, 2), int), np.zeros(0, int)
+        if (len(bad_edges) == 0 and len(bad_vertices) == 0) \
+                or rounds >= max_rounds:
             break
         rounds += 1
         # Move the outside tetrahedra touching a pinch to the inside: block
@@ -513,30 +572,13 @@ def extract_manifold(tri, candidates, *, method="auto", min_used=0.9, max_pinch_
         pinch[np.asarray(bad_edges, dtype=np.int64).ravel()] = True
         pinch[np.asarray(bad_vertices, dtype=np.int64).ravel()] = True
         touching = outside & pinch[simplices].any(axis=1)
-        seal = touching[tets[:, 0]] | ((tets[:, 1] >= 0) & touching[np.maximum(tets[:, 1], 0)])
-        blocked |= seal
-    if method == "walk":
-        outside, out_faces = np.zeros(t, dtype=bool), np.zeros((0, 3), np.int64)
-    used[:] = False
-    used[out_faces.ravel()] = True
-    flood = Extraction(out_faces, outside, float(used.mean()), n_unmatched, rounds, "flood",
-                       float(used.mean()))
-    if method == "flood" or (method == "auto" and flood.used_fraction >= min_used):
-        return flood
-    # The walk, seeded by the candidate hull triangles oriented outward.
-    if walk_candidates is not None:
-        mask = _candidate_mask(walk_candidates, faces, n, lookup)[0]
-    cand = faces[mask]
-    hull = mask & (tets[:, 1] < 0)
-    seeds, _ = _boundary(faces[hull], tets[hull], np.zeros(t, dtype=bool), simplices, points)
-    walked = walk_manifold(points, cand, seeds, prune_rounds=prune_rounds)
-    used[:] = False
-    used[walked.ravel()] = True
-    return Extraction(walked, outside, float(used.mean()), n_unmatched, 0, "walk",
-                      flood.used_fraction)
+        second = (tets[:, 1] >= 0) & touching[np.maximum(tets[:, 1], 0)]
+        blocked |= touching[tets[:, 0]] | second
+    return outside, out_faces, rounds
 
 
-def walk_manifold(points, faces, seeds, *, max_gap=1.5 * np.pi, prune_rounds=3):
+def walk_manifold(points, faces, seeds, *, max_gap=1.5 * np.pi,
+                  prune_rounds=3):
     """The walk of Amenta et al.: grow an oriented surface over the candidates.
 
     Starting from each seed triangle (oriented with its normal toward the
@@ -590,26 +632,51 @@ def walk_manifold(points, faces, seeds, *, max_gap=1.5 * np.pi, prune_rounds=3):
     seeds = as_faces(seeds, n_vertices=len(points), name="seeds")
     if not np.pi < max_gap < 2 * np.pi:
         raise ValueError(f"max_gap must lie in (pi, 2 pi), got {max_gap}")
+    return _walk(points, faces, seeds, max_gap, prune_rounds)
+
+
+def _walk(points, faces, seeds, max_gap, prune_rounds):
+    """:func:`walk_manifold` on checked arrays, in its named steps."""
     if len(faces) == 0:
         return np.zeros((0, 3), np.int64)
-    inverse, angle, edges, order = _incidence_angles(points, faces)
-    if prune_rounds:
-        # Prune with the same incidences (one angle computation for both).
-        keep = _prune_rounds(inverse, angle, len(edges), order, max_gap, prune_rounds)
-        if not keep.all():
-            kept_faces = np.flatnonzero(keep)
-            renumber = np.full(len(faces), -1)
-            renumber[kept_faces] = np.arange(len(kept_faces))
-            kept_inc = np.flatnonzero(np.repeat(keep, 3))          # incidences of kept faces
-            inc_renumber = np.full(3 * len(faces), -1)
-            inc_renumber[kept_inc] = np.arange(len(kept_inc))
-            order = inc_renumber[order[keep[order // 3]]]
-            inverse = inverse[kept_inc]
-            angle = angle[kept_inc]
-            faces = faces[kept_faces]
-    m = len(faces)
-    if m == 0:
+    faces, inverse, angle, edges, order = _pruned_incidences(
+        points, faces, max_gap, prune_rounds)
+    if len(faces) == 0:
         return np.zeros((0, 3), np.int64)
+    succ, pred = _neighbours_around_edges(inverse, order)
+    increasing, forward = _turning_sense(points, faces, edges, inverse)
+    seed_face, seed_flip, found = _seed_faces(points, faces, seeds)
+    state, out = _grow(len(faces), len(edges), seed_face, seed_flip, found,
+                       succ, pred, angle, increasing, forward, inverse,
+                       2 * np.pi - max_gap)
+    out = np.asarray(out, dtype=np.int64)
+    result = faces[out].copy()
+    flip = np.asarray([state[f] == 2 for f in out.tolist()], dtype=bool)
+    result[flip] = result[flip][:, [0, 2, 1]]
+    return _drop_clashes(result, len(points))
+
+
+def _pruned_incidences(points, faces, max_gap, prune_rounds):
+    """The edge incidences of ``faces`` after ``prune_rounds`` of pruning."""
+    inverse, angle, edges, order = _incidence_angles(points, faces)
+    if not prune_rounds:
+        return faces, inverse, angle, edges, order
+    # Prune with the same incidences (one angle computation for both).
+    keep = _prune_rounds(inverse, angle, len(edges), order, max_gap,
+                         prune_rounds)
+    if keep.all():
+        return faces, inverse, angle, edges, order
+    kept_faces = np.flatnonzero(keep)
+    kept_inc = np.flatnonzero(np.repeat(keep, 3))   # incidences of kept faces
+    inc_renumber = np.full(3 * len(faces), -1)
+    inc_renumber[kept_inc] = np.arange(len(kept_inc))
+    order = inc_renumber[order[keep[order // 3]]]
+    return (faces[kept_faces], inverse[kept_inc], angle[kept_inc], edges,
+            order)
+
+
+def _neighbours_around_edges(inverse, order):
+    """Per incidence, the next and previous incidence around its edge."""
     k = len(order)
     e_sorted = inverse[order]
     start = np.r_[0, np.flatnonzero(np.diff(e_sorted)) + 1]
@@ -620,20 +687,34 @@ def walk_manifold(points, faces, seeds, *, max_gap=1.5 * np.pi, prune_rounds=3):
     pred_pos[start] = last
     rank = np.empty(k, np.int64)
     rank[order] = np.arange(k)
-    succ = order[succ_pos[rank]]                 # incidence -> next incidence around the edge
-    pred = order[pred_pos[rank]]
-    # Per incidence (face f as given, slot j: edge f[j] -> f[j+1]):
+    return order[succ_pos[rank]], order[pred_pos[rank]]
+
+
+def _turning_sense(points, faces, edges, inverse):
+    """Per incidence (face f, slot j: edge f[j] -> f[j+1]): whether turning
+    toward the face's normal increases the angle, and whether the face
+    traverses its edge from the lower to the higher index."""
     a = faces.ravel()
     b = faces[:, [1, 2, 0]].ravel()
-    forward = a < b                              # traverses its edge from low to high index
+    forward = a < b
     p, q = points[edges[inverse, 0]], points[edges[inverse, 1]]
     axis = q - p
     fv = points[faces]
-    normal = np.repeat(np.cross(fv[:, 1] - fv[:, 0], fv[:, 2] - fv[:, 0]), 3, axis=0)
+    normal = np.cross(fv[:, 1] - fv[:, 0], fv[:, 2] - fv[:, 0])
+    normal = np.repeat(normal, 3, axis=0)
     third = points[faces[:, [2, 0, 1]].ravel()] - p
-    third -= (np.einsum("ij,ij->i", third, axis) / np.einsum("ij,ij->i", axis, axis))[:, None] * axis
-    # Turning toward the normal increases the angle when normal . (axis x d) > 0.
+    along = np.einsum("ij,ij->i", third, axis) / np.einsum("ij,ij->i", axis,
+                                                           axis)
+    third -= along[:, None] * axis
+    # Turning toward the normal increases the angle when
+    # normal . (axis x third) > 0.
     increasing = np.einsum("ij,ij->i", normal, np.cross(axis, third)) > 0
+    return increasing, forward
+
+
+def _seed_faces(points, faces, seeds):
+    """Per seed: its face, whether it is the face flipped, whether found."""
+    m = len(faces)
     keys = triangle_keys(faces, len(points))
     key_order = np.argsort(keys)
     seed_keys = triangle_keys(seeds, len(points))
@@ -641,16 +722,29 @@ def walk_manifold(points, faces, seeds, *, max_gap=1.5 * np.pi, prune_rounds=3):
     pos = np.minimum(pos, m - 1)
     seed_face = key_order[pos]
     found = keys[seed_face] == seed_keys
-    # Is the seed's orientation that of the face as given? Compare cyclic order.
+    # Is the seed's orientation that of the face as given? Compare cyclic
+    # order.
     seed_flip = []
-    for face, seed, ok in zip(faces[seed_face].tolist(), seeds.tolist(), found.tolist()):
+    rows = zip(faces[seed_face].tolist(), seeds.tolist(), found.tolist())
+    for face, seed, ok in rows:
         j = face.index(seed[0]) if ok else 0
         seed_flip.append(ok and face[(j + 1) % 3] != seed[1])
+    return seed_face, seed_flip, found
+
+
+def _grow(m, n_edges, seed_face, seed_flip, found, succ, pred, angle,
+          increasing, forward, inverse, min_wedge):
+    """The walk itself: a breadth of faces from each seed, in Python lists.
+
+    Returns the state per face (0 unvisited, 1 as given, 2 flipped) and the
+    faces in the order the walk added them.
+    """
     succ_l, pred_l = succ.tolist(), pred.tolist()
-    ang_l, two_pi, min_wedge = angle.tolist(), 2 * np.pi, 2 * np.pi - max_gap
-    inc_l, fwd_l, edge_l = increasing.tolist(), forward.tolist(), inverse.tolist()
-    state = [0] * m                              # 0 unvisited, 1 as given, 2 flipped
-    edge_uses = [0] * len(edges)
+    ang_l, two_pi = angle.tolist(), 2 * np.pi
+    inc_l, fwd_l, edge_l = increasing.tolist(), forward.tolist(), \
+        inverse.tolist()
+    state = [0] * m
+    edge_uses = [0] * n_edges
     out = []
     for f0, flip0, ok in zip(seed_face.tolist(), seed_flip, found.tolist()):
         if not ok or state[f0]:
@@ -667,25 +761,24 @@ def walk_manifold(points, faces, seeds, *, max_gap=1.5 * np.pi, prune_rounds=3):
             flipped = state[f] == 2
             for j in range(3):
                 i = 3 * f + j
-                up = inc_l[i] != flipped           # turn toward increasing angles?
+                up = inc_l[i] != flipped       # turn toward increasing angles?
                 g_inc = succ_l[i] if up else pred_l[i]
-                # Skip neighbours folded onto the outer side (a wedge narrower
-                # than min_wedge: a sharp fold, not a surface).
+                # Skip neighbours folded onto the outer side (a wedge
+                # narrower than min_wedge: a sharp fold, not a surface).
                 while g_inc != i:
-                    turn = (ang_l[g_inc] - ang_l[i]) if up else (ang_l[i] - ang_l[g_inc])
+                    turn = (ang_l[g_inc] - ang_l[i]) if up \
+                        else (ang_l[i] - ang_l[g_inc])
                     if turn % two_pi >= min_wedge:
                         break
                     g_inc = succ_l[g_inc] if up else pred_l[g_inc]
                 g = g_inc // 3
-                if g == f:
-                    continue                       # a boundary edge
+                if g == f or state[g]:
+                    continue                   # a boundary edge, or visited
                 # Consistent orientation: g traverses the edge against f.
-                f_forward = fwd_l[i] != flipped
-                g_flipped = fwd_l[g_inc] == f_forward
-                if state[g]:
-                    continue
+                g_flipped = fwd_l[g_inc] == (fwd_l[i] != flipped)
                 e0, e1, e2 = edge_l[3 * g], edge_l[3 * g + 1], edge_l[3 * g + 2]
-                if edge_uses[e0] >= 2 or edge_uses[e1] >= 2 or edge_uses[e2] >= 2:
+                if edge_uses[e0] >= 2 or edge_uses[e1] >= 2 \
+                        or edge_uses[e2] >= 2:
                     continue
                 state[g] = 2 if g_flipped else 1
                 edge_uses[e0] += 1
@@ -693,18 +786,22 @@ def walk_manifold(points, faces, seeds, *, max_gap=1.5 * np.pi, prune_rounds=3):
                 edge_uses[e2] += 1
                 out.append(g)
                 queue.append(g)
-    out = np.asarray(out, dtype=np.int64)
-    result = faces[out].copy()
-    flip = np.asarray([state[f] == 2 for f in out.tolist()], dtype=bool)
-    result[flip] = result[flip][:, [0, 2, 1]]
-    # Where two walked triangles met with clashing orientations (both
-    # traverse their shared edge the same way), drop both: the output is
-    # then consistently oriented, with a small hole there instead.
+    return state, out
+
+
+def _drop_clashes(result, n):
+    """Drop pairs of triangles that traverse a shared edge the same way.
+
+    Where two walked triangles met with clashing orientations, dropping both
+    leaves the output consistently oriented, with a small hole there.
+    """
     for _ in range(10):
-        half = np.concatenate([result[:, 0] * np.int64(len(points)) + result[:, 1],
-                               result[:, 1] * np.int64(len(points)) + result[:, 2],
-                               result[:, 2] * np.int64(len(points)) + result[:, 0]])
-        _, inverse, counts = np.unique(half, return_inverse=True, return_counts=True)
+        n = np.int64(n)
+        half = np.concatenate([result[:, 0] * n + result[:, 1],
+                               result[:, 1] * n + result[:, 2],
+                               result[:, 2] * n + result[:, 0]])
+        _, inverse, counts = np.unique(half, return_inverse=True,
+                                       return_counts=True)
         clash = counts[inverse.reshape(-1)] > 1
         if not clash.any():
             break
@@ -760,9 +857,9 @@ def remove_pinched_fans(faces, *, max_rounds=10):
     return faces
 
 
-def fill_gaps(points, faces, candidates, *, max_edge=None, max_turn=np.pi / 2,
-              max_rounds=100):
-    """Close the gaps a walk left in an oriented surface, with candidate triangles.
+def fill_gaps(points, faces, candidates, *, max_edge=None,
+              max_turn=np.pi / 2, max_rounds=100):
+    """Close the gaps a walk left in an oriented surface, with candidates.
 
     The walk of :func:`walk_manifold` crosses each edge to *one* candidate;
     when that one is blocked (its other edges already have two triangles)
@@ -803,7 +900,8 @@ def fill_gaps(points, faces, candidates, *, max_edge=None, max_turn=np.pi / 2,
     Returns
     -------
     faces : ndarray of int64, shape (m + a, 3)
-        ``faces`` followed by the ``a`` added triangles, oriented consistently.
+        ``faces`` followed by the ``a`` added triangles, oriented
+        consistently.
 
     Raises
     ------
@@ -823,15 +921,47 @@ def fill_gaps(points, faces, candidates, *, max_edge=None, max_turn=np.pi / 2,
         raise ValueError(f"max_turn must lie in (0, pi), got {max_turn}")
     points = as_points(points, dim=3, min_points=0)
     faces = as_faces(faces, n_vertices=len(points))
-    candidates = as_faces(candidates, n_vertices=len(points), name="candidates")
-    n = len(points)
+    candidates = as_faces(candidates, n_vertices=len(points),
+                          name="candidates")
     if len(faces) == 0 or len(candidates) == 0:
         return faces
     if max_edge is None:
         e = _mesh.edges(faces)
-        max_edge = 3.0 * float(np.median(np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)))
-    # Vectorised preselection: vertices on the boundary or not yet used are
-    # the only ones a move can touch; keep the candidates with two of them.
+        length = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
+        max_edge = 3.0 * float(np.median(length))
+    cand, used = _gap_candidates(points, faces, candidates, max_edge)
+    if len(cand) == 0:
+        return faces
+    # The surface near the candidates, as half-edges -> triangle.
+    near = np.zeros(len(points), dtype=bool)
+    near[cand.ravel()] = True
+    out = faces[near[faces].any(axis=1)].tolist()
+    half = {}
+    for i, (a, b, c) in enumerate(out):
+        half[a, b] = half[b, c] = half[c, a] = i
+    third = {}                         # undirected edge -> third vertices
+    for a, b, c in cand.tolist():
+        for x, y, z in ((a, b, c), (b, c, a), (a, c, b)):
+            third.setdefault((x, y), []).append(z)
+    added = []
+    for _ in range(max_rounds):
+        moves = _gap_moves(points, out, half, third, used,
+                           np.cos(max_turn))
+        if not _apply_moves(moves, out, half, used, added):
+            break
+    if not added:
+        return faces
+    return np.vstack([faces, np.asarray(added, dtype=np.int64)])
+
+
+def _gap_candidates(points, faces, candidates, max_edge):
+    """The candidates a move may use, and which vertices count as used.
+
+    Vectorised preselection: vertices on the boundary or not yet used are
+    the only ones a move can touch; keep the new candidates with two of
+    them and no edge longer than ``max_edge``.
+    """
+    n = len(points)
     loose = np.ones(n, dtype=bool)
     loose[faces.ravel()] = False
     loose[_mesh.boundary_edges(faces).ravel()] = True
@@ -840,64 +970,57 @@ def fill_gaps(points, faces, candidates, *, max_edge=None, max_turn=np.pi / 2,
     longest = np.linalg.norm(q - q[:, [1, 2, 0]], axis=2).max(axis=1)
     select = new & (loose[candidates].sum(axis=1) >= 2) & (longest <= max_edge)
     cand = np.unique(np.sort(candidates[select], axis=1), axis=0)
-    if len(cand) == 0:
-        return faces
-    near = np.zeros(n, dtype=bool)
-    near[cand.ravel()] = True
-    local = np.flatnonzero(near[faces].any(axis=1))        # surface triangles that matter
-    out = faces[local].tolist()
-    half = {}                                              # half-edge -> local triangle
-    for i, (a, b, c) in enumerate(out):
-        half[a, b] = half[b, c] = half[c, a] = i
-    third = {}
-    for a, b, c in cand.tolist():
-        for x, y, z in ((a, b, c), (b, c, a), (a, c, b)):
-            third.setdefault((x, y), []).append(z)
     used = ~loose
     used[faces.ravel()] = True
-    cos_max = np.cos(max_turn)
+    return cand, used
 
-    def unit_normal(a, b, c):
-        """The unit normal of triangle abc; zero for a degenerate one."""
-        m = np.cross(points[b] - points[a], points[c] - points[a])
-        length = np.linalg.norm(m)
-        return m / length if length > 0 else m
 
-    added = []
-    for _ in range(max_rounds):
-        boundary = [(u, v) for (u, v) in half if (v, u) not in half]
-        on_boundary = {x for edge in boundary for x in edge}
-        moves = []
-        for u, v in boundary:
-            for w in third.get((min(u, v), max(u, v)), ()):
-                if (u, w) in half or (w, v) in half:
-                    continue
-                closes = 1 + ((w, u) in half) + ((v, w) in half)
-                if used[w] and (closes == 1 or w not in on_boundary):
-                    continue
-                normal = unit_normal(v, u, w)
-                if not normal.any():
-                    continue                                # no area: not a gap filler
-                met = [half[u, v]] + [half[e] for e in ((w, u), (v, w)) if e in half]
-                flat = min(float(normal @ unit_normal(*out[j])) for j in met)
-                if flat >= cos_max:
-                    moves.append((-closes, -flat, u, v, w))
-        moves.sort()
-        progress = 0
-        for _, _, u, v, w in moves:
-            if (u, v) not in half or (v, u) in half or (u, w) in half or (w, v) in half:
-                continue                                   # an earlier move took an edge
-            closes = 1 + ((w, u) in half) + ((v, w) in half)
-            if used[w] and closes == 1:
+def _unit_normal(points, a, b, c):
+    """The unit normal of triangle abc; zero for a degenerate one."""
+    m = np.cross(points[b] - points[a], points[c] - points[a])
+    length = np.linalg.norm(m)
+    return m / length if length > 0 else m
+
+
+def _gap_moves(points, out, half, third, used, cos_max):
+    """The moves that fit, best first: (-edges closed, -flatness, u, v, w)."""
+    boundary = [(u, v) for (u, v) in half if (v, u) not in half]
+    on_boundary = {x for edge in boundary for x in edge}
+    moves = []
+    for u, v in boundary:
+        for w in third.get((min(u, v), max(u, v)), ()):
+            if (u, w) in half or (w, v) in half:
                 continue
-            i = len(out)
-            out.append([v, u, w])
-            half[v, u] = half[u, w] = half[w, v] = i
-            used[w] = True
-            added.append([v, u, w])
-            progress += 1
-        if not progress:
-            break
-    if not added:
-        return faces
-    return np.vstack([faces, np.asarray(added, dtype=np.int64)])
+            closes = 1 + ((w, u) in half) + ((v, w) in half)
+            if used[w] and (closes == 1 or w not in on_boundary):
+                continue
+            normal = _unit_normal(points, v, u, w)
+            if not normal.any():
+                continue                      # no area: not a gap filler
+            met = [half[u, v]] + [half[e] for e in ((w, u), (v, w))
+                                  if e in half]
+            flat = min(float(normal @ _unit_normal(points, *out[j]))
+                       for j in met)
+            if flat >= cos_max:
+                moves.append((-closes, -flat, u, v, w))
+    moves.sort()
+    return moves
+
+
+def _apply_moves(moves, out, half, used, added):
+    """Add the moves that still fit, in order; the number added."""
+    progress = 0
+    for _, _, u, v, w in moves:
+        if (u, v) not in half or (v, u) in half or (u, w) in half \
+                or (w, v) in half:
+            continue                         # an earlier move took an edge
+        closes = 1 + ((w, u) in half) + ((v, w) in half)
+        if used[w] and closes == 1:
+            continue
+        i = len(out)
+        out.append([v, u, w])
+        half[v, u] = half[u, w] = half[w, v] = i
+        used[w] = True
+        added.append([v, u, w])
+        progress += 1
+    return progress
