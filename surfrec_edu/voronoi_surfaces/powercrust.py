@@ -187,7 +187,8 @@ def _orientation(points, simplices):
     return np.sign(det).astype(np.int8)
 
 
-def power_diagram(centers, radii, *, perturbation=PERTURBATION, seed=0, max_coplanar=0):
+def power_diagram(centers, radii, *, perturbation=PERTURBATION, seed=0,
+                  max_coplanar=0):
     r"""The power diagram of balls, by lifting to one dimension more.
 
     Lift each ball :math:`(c, r)` to the point :math:`(c, |c|^2 - r^2)`. A
@@ -249,6 +250,36 @@ def power_diagram(centers, radii, *, perturbation=PERTURBATION, seed=0, max_copl
     >>> bool(pd.redundant.any())
     False
     """
+    centers, radii = _balls_input(centers, radii)
+    k, d = centers.shape
+    # Lift (c, |c|^2 - r^2), in coordinates scaled to a unit box.
+    low, high = centers.min(axis=0), centers.max(axis=0)
+    shift, scale = (low + high) / 2, float(np.linalg.norm(high - low))
+    c = (centers - shift) / scale
+    r = radii / scale
+    lifted = np.column_stack([c, np.einsum("ij,ij->i", c, c) - r * r])
+    if perturbation:
+        shrink = np.random.default_rng(seed).random(k)
+        lifted[:, d] += 2 * perturbation * shrink * r * r
+    hull = _lifted_hull(lifted, max_coplanar)
+    # The lower facets, their neighbours among them, and their power
+    # vertices: the facet's plane is z = a . x + b with a = 2 v.
+    normal = hull.equations[:, :-1]          # outward normals, (f, d + 1)
+    lower = normal[:, d] < -1e-12 * np.linalg.norm(normal, axis=1)
+    index = np.full(len(lower), -1, dtype=np.int64)
+    index[lower] = np.arange(int(lower.sum()))
+    simplices = np.asarray(hull.simplices[lower], dtype=np.int64)
+    neighbors = index[np.asarray(hull.neighbors[lower])]
+    vertices = -normal[lower, :d] / (2 * normal[lower, d:]) * scale + shift
+    orientation = _orientation(c, simplices)
+    redundant = np.ones(k, dtype=bool)
+    redundant[simplices.ravel()] = False
+    return PowerDiagram(simplices, vertices, neighbors, orientation,
+                        redundant)
+
+
+def _balls_input(centers, radii):
+    """Checked centres (k, d) and radii (k,) of a power diagram."""
     centers = as_points(centers, dim=(2, 3), name="centers")
     k, d = centers.shape
     radii = np.asarray(radii, dtype=float)
@@ -259,39 +290,26 @@ def power_diagram(centers, radii, *, perturbation=PERTURBATION, seed=0, max_copl
     if k < d + 2:
         raise ValueError(f"a power diagram in {d}D needs at least {d + 2} "
                          f"balls, got {k}")
-    low, high = centers.min(axis=0), centers.max(axis=0)
-    shift, scale = (low + high) / 2, float(np.linalg.norm(high - low))
-    if scale == 0:
+    if not np.any(centers.max(axis=0) > centers.min(axis=0)):
         raise ValueError("all centres coincide")
-    c = (centers - shift) / scale
-    r = radii / scale
-    lifted = np.column_stack([c, np.einsum("ij,ij->i", c, c) - r * r])
-    if perturbation:
-        shrink = np.random.default_rng(seed).random(k)
-        lifted[:, d] += 2 * perturbation * shrink * r * r
+    return centers, radii
+
+
+def _lifted_hull(lifted, max_coplanar):
+    """Qhull's convex hull of the lifted balls, checked."""
+    k = len(lifted)
     try:
         hull = ConvexHull(lifted, qhull_options=_QHULL_OPTIONS)
     except QhullError as error:
         summary = " ".join(str(error).split("\n", 2)[:2]).strip()
-        raise ValueError(f"Qhull could not build the lifted hull of {k} balls: "
-                         f"{summary}") from None
+        raise ValueError(f"Qhull could not build the lifted hull of {k} "
+                         f"balls: {summary}") from None
     n_coplanar = len(hull.coplanar)
     if n_coplanar > max_coplanar:
         raise ValueError(
             f"Qhull dropped {n_coplanar} of the {k} balls as coplanar "
             "(numerically undecidable): merge near-duplicate balls first")
-    normal = hull.equations[:, :-1]          # outward normals, (f, d + 1)
-    lower = normal[:, d] < -1e-12 * np.linalg.norm(normal, axis=1)
-    index = np.full(len(lower), -1, dtype=np.int64)
-    index[lower] = np.arange(int(lower.sum()))
-    simplices = np.asarray(hull.simplices[lower], dtype=np.int64)
-    neighbors = index[np.asarray(hull.neighbors[lower])]
-    # The facet's plane is z = a . x + b with a = -normal_x / normal_z = 2 v.
-    vertices = -normal[lower, :d] / (2 * normal[lower, d:]) * scale + shift
-    orientation = _orientation(c, simplices)
-    redundant = np.ones(k, dtype=bool)
-    redundant[simplices.ravel()] = False
-    return PowerDiagram(simplices, vertices, neighbors, orientation, redundant)
+    return hull
 
 
 # ----------------------------------------------------------------- polar balls
@@ -524,7 +542,7 @@ def label_poles(balls, simplices, points):
 
 
 def dual_faces(diagram, select):
-    r"""Triangulated power-diagram faces dual to the selected weighted Delaunay edges.
+    r"""Triangulated power-diagram faces dual to chosen weighted Delaunay edges.
 
     In 3D the face dual to an edge ``(i, j)`` is the polygon whose vertices
     are the power vertices of the tetrahedra around the edge, in their
@@ -556,28 +574,9 @@ def dual_faces(diagram, select):
     ValueError
         If a selected face is unbounded (an edge on the hull of the centres).
     """
-    simplices, neighbors = diagram.simplices, diagram.neighbors
-    m, k = simplices.shape
-    d = k - 1
-    if d == 2:
-        # (i, j, opposite) for the three edges.
-        local = np.array([[1, 2, 0], [0, 2, 1], [0, 1, 2]])
-        parity = np.array([1, -1, 1])
-    else:
-        # (i, j, a, b) for the six edges, with the parity of the permutation.
-        local = np.array([[0, 1, 2, 3], [0, 2, 3, 1], [0, 3, 1, 2],
-                          [1, 2, 0, 3], [1, 3, 2, 0], [2, 3, 0, 1]])
-        parity = np.ones(6, dtype=np.int64)
-    # Edge incidences (simplex t, local edge `which`), tetrahedron-major.
-    vi = simplices[:, local[:, 0]].ravel()
-    vj = simplices[:, local[:, 1]].ravel()
-    keep, flip = select(vi, vj)
-    chosen = np.flatnonzero(keep)
-    t, which = chosen // len(local), chosen % len(local)
-    corner = local[which]                                           # (q, k)
-    flip = np.asarray(flip)[chosen]
-    vi, vj = vi[chosen], vj[chosen]
-    sign = diagram.orientation[t] * parity[which] * np.where(flip, -1, 1)
+    neighbors = diagram.neighbors
+    d = diagram.simplices.shape[1] - 1
+    t, corner, vi, vj, sign = _edge_incidences(diagram, select)
     if d == 2:
         other = neighbors[t, corner[:, 2]]
         if np.any(other < 0):
@@ -592,8 +591,8 @@ def dual_faces(diagram, select):
     if np.any(nxt < 0):
         raise ValueError("a selected power-diagram face is unbounded: "
                          "the outer balls do not enclose the inner ones")
-    # The root of each polygon: its first tetrahedron (a stable sort by
-    # edge keeps each edge's tetrahedra in increasing order).
+    # Fan each polygon from its first tetrahedron (a stable sort by edge
+    # keeps each edge's tetrahedra in increasing order).
     lo, hi = np.minimum(vi, vj), np.maximum(vi, vj)
     key = lo * (int(diagram.redundant.size) + 1) + hi
     order = np.argsort(key, kind="stable")
@@ -603,6 +602,33 @@ def dual_faces(diagram, select):
     root[order] = t[order][starts][np.cumsum(starts) - 1]
     inner = (t != root) & (nxt != root)
     return np.stack([root[inner], t[inner], nxt[inner]], axis=1)
+
+
+def _edge_incidences(diagram, select):
+    """The selected (simplex, edge) incidences, simplex-major.
+
+    Returns the simplex ``t``, its corners ``(i, j, ...)`` in the local
+    order of the edge, the balls ``vi``, ``vj`` (after ``select``'s flips),
+    and the sign of the orientation of ``(i, j, ...)`` in ``t``.
+    """
+    simplices = diagram.simplices
+    if simplices.shape[1] == 3:
+        # (i, j, opposite) for the three edges.
+        local = np.array([[1, 2, 0], [0, 2, 1], [0, 1, 2]])
+        parity = np.array([1, -1, 1])
+    else:
+        # (i, j, a, b) for the six edges, with the parity of the permutation.
+        local = np.array([[0, 1, 2, 3], [0, 2, 3, 1], [0, 3, 1, 2],
+                          [1, 2, 0, 3], [1, 3, 2, 0], [2, 3, 0, 1]])
+        parity = np.ones(6, dtype=np.int64)
+    vi = simplices[:, local[:, 0]].ravel()
+    vj = simplices[:, local[:, 1]].ravel()
+    keep, flip = select(vi, vj)
+    chosen = np.flatnonzero(keep)
+    t, which = chosen // len(local), chosen % len(local)
+    flip = np.asarray(flip)[chosen]
+    sign = diagram.orientation[t] * parity[which] * np.where(flip, -1, 1)
+    return t, local[which], vi[chosen], vj[chosen], sign
 
 
 # ---------------------------------------------------------------- power crust
@@ -700,7 +726,9 @@ def _compact(vertices, faces):
 
 
 def power_crust(points, *, box_margin=1.0, merge_tol=1e-5):
-    """Reconstruct the boundary of a solid with the power crust (Amenta, Choi, Kolluri 2001).
+    """Reconstruct the boundary of a solid with the power crust.
+
+    Amenta, Choi and Kolluri (2001).
 
     Parameters
     ----------
@@ -738,9 +766,8 @@ def power_crust(points, *, box_margin=1.0, merge_tol=1e-5):
     >>> mesh.is_closed(pc.faces), mesh.euler_characteristic(pc.faces)
     (True, 2)
     """
-    points = as_reconstruction_input(points, what="power_crust", bytes_per_point=MEMORY_PER_POINT,
-                                     dim=(2, 3))
-    n, d = points.shape
+    points = as_reconstruction_input(points, what="power_crust", dim=(2, 3),
+                                     bytes_per_point=MEMORY_PER_POINT)
     shift = (points.min(axis=0) + points.max(axis=0)) / 2
     centred = points - shift
     balls = polar_balls(centred, box_margin=box_margin, merge_tol=merge_tol)
@@ -752,21 +779,27 @@ def power_crust(points, *, box_margin=1.0, merge_tol=1e-5):
         keep = inside[i] != inside[j]
         return keep, ~inside[i]              # orient from inside to outside
 
+    # The crust: the power faces between inner and outer balls.
     crust_faces = dual_faces(diagram, crossing)
     vertices, faces = _compact(diagram.vertices + shift, crust_faces)
     shape_faces = _inner_simplices(diagram, inside)
     shape = PowerShape(*_compact(balls.centers + shift, shape_faces))
-    counts = {
+    counts = _stage_counts(len(points), balls, diagram, labels, faces, shape)
+    return PowerCrust(vertices, faces, balls.centers + shift, balls.radii,
+                      labels, shape, balls.sample_poles, balls.is_corner,
+                      diagram, counts)
+
+
+def _stage_counts(n, balls, diagram, labels, faces, shape):
+    """What each stage of :func:`power_crust` produced."""
+    return {
         "samples": n,
         "poles": int((~balls.is_corner).sum()),
         "redundant_poles": int(diagram.redundant.sum()),
         "weighted_delaunay_simplices": int(len(diagram.simplices)),
-        "inner_poles": int(inside.sum()),
+        "inner_poles": int((labels == INSIDE).sum()),
         "outer_poles": int((labels == OUTSIDE).sum()),
         "unlabelled_poles": int((labels == UNLABELLED).sum()),
         "crust_faces": int(len(faces)),
         "power_shape_faces": int(len(shape.faces)),
     }
-    return PowerCrust(vertices, faces, balls.centers + shift, balls.radii,
-                      labels, shape, balls.sample_poles, balls.is_corner,
-                      diagram, counts)
