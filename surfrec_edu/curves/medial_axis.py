@@ -37,7 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..foundations import voronoi
-from .._validation import as_delaunay_input, as_points
+from .._validation import as_delaunay_input, as_number, as_points, as_positive
 # The poles live with the surfaces built on them (chapters 7-9); chapter 3
 # introduces them, so they are re-exported here. No cycle: voronoi_surfaces
 # .poles imports nothing from curves.
@@ -99,9 +99,7 @@ def ellipse_medial_axis(a, b, *, center=(0.0, 0.0)):
     array([[[-1.5,  0. ],
             [ 1.5,  0. ]]])
     """
-    a, b = float(a), float(b)
-    if not (a > 0 and b > 0 and np.isfinite(a) and np.isfinite(b)):
-        raise ValueError(f"the semi-axes must be positive, got a={a}, b={b}")
+    a, b = as_positive(a, "a"), as_positive(b, "b")
     center = as_points(np.reshape(center, (1, 2)), dim=2, name="center")[0]
     if a >= b:
         half = np.array([(a * a - b * b) / a, 0.0])
@@ -134,9 +132,7 @@ def rectangle_medial_axis(width, height, *, center=(0.0, 0.0)):
     array([[-1.,  0.],
            [ 1.,  0.]])
     """
-    w, h = float(width), float(height)
-    if not (w > 0 and h > 0 and np.isfinite(w) and np.isfinite(h)):
-        raise ValueError(f"width and height must be positive, got {w} and {h}")
+    w, h = as_positive(width, "width"), as_positive(height, "height")
     center = as_points(np.reshape(center, (1, 2)), dim=2, name="center")[0]
     swap = h > w
     if swap:
@@ -324,9 +320,7 @@ def sample_segments(segments, spacing):
     segments = np.asarray(segments, dtype=float)
     if segments.ndim != 3 or segments.shape[1] != 2:
         raise ValueError(f"segments must have shape (s, 2, d), got {segments.shape}")
-    spacing = float(spacing)
-    if not spacing > 0:
-        raise ValueError(f"spacing must be positive, got {spacing}")
+    spacing = as_positive(spacing, "spacing")
     length = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
     counts = np.maximum(1, np.ceil(length / spacing).astype(int))
     owner = np.repeat(np.arange(len(segments)), counts + 1)
@@ -637,9 +631,7 @@ def voronoi_convergence(curve, sizes, *, seed=0, jitter=0.8):
 
     if not hasattr(curve, "medial_axis"):
         raise TypeError(f"the exact medial axis of {type(curve).__name__} is not known")
-    jitter = float(jitter)
-    if not 0 <= jitter < 1:
-        raise ValueError(f"jitter must lie in [0, 1), got {jitter}")
+    jitter = as_number(jitter, "jitter", low=0, high=1, high_open=True)
     sizes = np.asarray(sizes, dtype=int)
     if sizes.ndim != 1 or len(sizes) == 0 or sizes.min() < 8:
         raise ValueError("sizes must be a non-empty list of sample counts, each at least 8")

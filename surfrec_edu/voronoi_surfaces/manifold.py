@@ -66,7 +66,7 @@ from scipy.sparse import csgraph
 
 from ..foundations import mesh as _mesh
 from ..foundations import voronoi
-from .._validation import as_faces, as_points
+from .._validation import as_faces, as_number, as_points
 
 __all__ = [
     "triangle_keys",
@@ -233,6 +233,12 @@ def edge_dihedral_gaps(points, faces):
     return edges, gap, inverse.reshape(len(faces), 3)
 
 
+def _as_max_gap(max_gap):
+    """The sharpness threshold, in (pi, 2 pi)."""
+    return as_number(max_gap, "max_gap", low=np.pi, high=2 * np.pi,
+                     low_open=True, high_open=True)
+
+
 def prune_sharp_edges(points, faces, *, max_gap=1.5 * np.pi, max_rounds=100_000):
     """Remove triangles with a sharp edge, repeatedly, until none is left.
 
@@ -275,8 +281,7 @@ def prune_sharp_edges(points, faces, *, max_gap=1.5 * np.pi, max_rounds=100_000)
     >>> bool(prune_sharp_edges(t.vertices, t.faces).any())
     False
     """
-    if not np.pi < max_gap < 2 * np.pi:
-        raise ValueError(f"max_gap must lie in (pi, 2 pi), got {max_gap}")
+    max_gap = _as_max_gap(max_gap)
     points = as_points(points, dim=3, min_points=0)
     faces = as_faces(faces, n_vertices=len(points))
     if len(faces) == 0:
@@ -630,8 +635,7 @@ def walk_manifold(points, faces, seeds, *, max_gap=1.5 * np.pi,
     points = as_points(points, dim=3, min_points=0)
     faces = as_faces(faces, n_vertices=len(points))
     seeds = as_faces(seeds, n_vertices=len(points), name="seeds")
-    if not np.pi < max_gap < 2 * np.pi:
-        raise ValueError(f"max_gap must lie in (pi, 2 pi), got {max_gap}")
+    max_gap = _as_max_gap(max_gap)
     return _walk(points, faces, seeds, max_gap, prune_rounds)
 
 
@@ -917,8 +921,8 @@ def fill_gaps(points, faces, candidates, *, max_edge=None,
     >>> len(filled), is_closed(filled), is_oriented(filled)
     (8, True, True)
     """
-    if not 0 < max_turn < np.pi:
-        raise ValueError(f"max_turn must lie in (0, pi), got {max_turn}")
+    max_turn = as_number(max_turn, "max_turn", low=0, high=np.pi,
+                         low_open=True, high_open=True)
     points = as_points(points, dim=3, min_points=0)
     faces = as_faces(faces, n_vertices=len(points))
     candidates = as_faces(candidates, n_vertices=len(points),
