@@ -99,33 +99,18 @@ class VoronoiFiltering(NamedTuple):
 # --------------------------------------------------------------------------- helpers
 
 
-def _delaunay_keeping_samples(points, n_samples):
-    """Delaunay triangles of samples plus extra points; every sample a vertex.
+def _delaunay_keeping_samples(points):
+    """Delaunay triangles of samples plus extra points; every point a vertex.
 
-    Qhull may leave out points it finds numerically coincident with others
-    (its *coplanar* points). For the extra points (Voronoi vertices) that is
-    harmless: one of a cluster of nearly equal Voronoi vertices stands for
-    all. A dropped sample is not, so then this raises. (Joggling the input,
-    Qhull's option ``QJ``, is no cure: on such input Qhull raises the joggle
-    until the triangulation no longer separates the samples.)
+    :func:`voronoi.delaunay` raises a ValueError when Qhull leaves a point
+    out (its *coplanar* points, numerically coincident with others), which
+    on these inputs means nearly coincident samples: merge them first, e.g.
+    with ``surfrec_edu.datasets.remove_duplicates(points, tol=...)``.
+    (Joggling the input, Qhull's option ``QJ``, is no cure: on such input
+    Qhull raises the joggle until the triangulation no longer separates the
+    samples.)
     """
-    tri = voronoi.delaunay(points)
-    simplices = tri.simplices.astype(np.int64, copy=False)
-    used = np.zeros(len(points), dtype=bool)
-    used[simplices.ravel()] = True
-    missing = np.flatnonzero(~used[:n_samples])
-    if missing.size == 0:
-        return simplices
-    samples = points[:n_samples]
-    gap, _ = cKDTree(samples).query(samples[missing], k=2)
-    extent = float(np.linalg.norm(samples.max(axis=0) - samples.min(axis=0)))
-    raise ValueError(
-        f"Qhull left {missing.size} of the {n_samples} samples out of the Delaunay triangulation "
-        f"of samples and Voronoi vertices (first: sample {int(missing[0])}, "
-        f"{gap[0, 1] / extent:.1e} times the extent from its nearest neighbour): nearly "
-        "coincident samples are too close for double-precision Qhull. Merge them first, e.g. "
-        "with surfrec_edu.datasets.remove_duplicates(points, tol=...)"
-    )
+    return voronoi.delaunay(points).simplices.astype(np.int64, copy=False)
 
 
 def _unique_edges(simplices, n_keep=None):
@@ -314,7 +299,7 @@ def crust_triangulation(points):
     local = points - middle
     tri = voronoi.delaunay(local)
     vertices = clipped_voronoi_vertices(local, tri.simplices)
-    simplices = _delaunay_keeping_samples(np.vstack([local, vertices]), n)
+    simplices = _delaunay_keeping_samples(np.vstack([local, vertices]))
     edges = _unique_edges(simplices, n_keep=n)      # both ends samples
     return middle, edges, vertices, simplices
 
