@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
+from scipy.spatial import Delaunay, cKDTree
 
 from . import sampling
 from ..foundations import voronoi
@@ -99,18 +99,39 @@ class VoronoiFiltering(NamedTuple):
 # --------------------------------------------------------------------------- helpers
 
 
-def _delaunay_keeping_samples(points):
-    """Delaunay triangles of samples plus extra points; every point a vertex.
+def _delaunay_keeping_samples(points, n_samples):
+    """Delaunay triangles of samples plus extra points; every sample a vertex.
 
-    :func:`voronoi.delaunay` raises a ValueError when Qhull leaves a point
-    out (its *coplanar* points, numerically coincident with others), which
-    on these inputs means nearly coincident samples: merge them first, e.g.
-    with ``surfrec_edu.datasets.remove_duplicates(points, tol=...)``.
-    (Joggling the input, Qhull's option ``QJ``, is no cure: on such input
-    Qhull raises the joggle until the triangulation no longer separates the
-    samples.)
+    Qhull may leave out points it finds numerically coincident with others
+    (its *coplanar* points). For the extra points (Voronoi vertices) that is
+    harmless: one of a cluster of nearly equal Voronoi vertices stands for
+    all (on 100,000 samples of a smooth curve Qhull drops a few hundred). A
+    dropped sample is not, so then this raises. (Joggling the input,
+    Qhull's option ``QJ``, is no cure: on such input Qhull raises the joggle
+    until the triangulation no longer separates the samples.)
+
+    This is the one Qhull call of the package outside
+    :func:`voronoi.delaunay`, which refuses *any* dropped point; it can move
+    there once ``voronoi.delaunay`` can be told that only the first
+    ``n_samples`` points must be vertices.
     """
-    return voronoi.delaunay(points).simplices.astype(np.int64, copy=False)
+    simplices = Delaunay(points).simplices.astype(np.int64, copy=False)
+    used = np.zeros(len(points), dtype=bool)
+    used[simplices.ravel()] = True
+    missing = np.flatnonzero(~used[:n_samples])
+    if missing.size == 0:
+        return simplices
+    samples = points[:n_samples]
+    gap, _ = cKDTree(samples).query(samples[missing], k=2)
+    extent = float(np.linalg.norm(samples.max(axis=0) - samples.min(axis=0)))
+    raise ValueError(
+        f"Qhull left {missing.size} of the {n_samples} samples out of the "
+        "Delaunay triangulation of samples and Voronoi vertices (first: "
+        f"sample {int(missing[0])}, {gap[0, 1] / extent:.1e} times the "
+        "extent from its nearest neighbour): nearly coincident samples are "
+        "too close for double-precision Qhull. Merge them first, e.g. with "
+        "surfrec_edu.datasets.remove_duplicates(points, tol=...)"
+    )
 
 
 def _unique_edges(simplices, n_keep=None):
@@ -299,7 +320,7 @@ def crust_triangulation(points):
     local = points - middle
     tri = voronoi.delaunay(local)
     vertices = clipped_voronoi_vertices(local, tri.simplices)
-    simplices = _delaunay_keeping_samples(np.vstack([local, vertices]))
+    simplices = _delaunay_keeping_samples(np.vstack([local, vertices]), n)
     edges = _unique_edges(simplices, n_keep=n)      # both ends samples
     return middle, edges, vertices, simplices
 
