@@ -27,6 +27,7 @@ __all__ = [
     "available_memory",
     "check_memory",
     "as_reconstruction_input",
+    "to_unit_box",
 ]
 
 
@@ -556,3 +557,41 @@ def as_reconstruction_input(points, *, what, bytes_per_point, dim=3):
     if len(points) < 5:
         raise ValueError(f"{what} needs at least 5 points, got {len(points)}")
     return points
+
+
+def to_unit_box(points):
+    """Centre checked points on their bounding box and scale them to unit size.
+
+    The scale is a power of two, so the scaling is exact: combinatorial
+    answers (which triangles, which edges) computed on the result are those
+    of the caller's points, while sums of squares neither overflow nor
+    underflow at coordinates from about 1e-300 to 1e300.
+
+    Parameters
+    ----------
+    points : ndarray of float, shape (n, d)
+        Finite, as :func:`as_points` returns them.
+
+    Returns
+    -------
+    unit : ndarray, shape (n, d)
+        ``(points - centre) / scale``; its largest coordinate lies in
+        ``[0.5, 1)`` (or all are 0).
+    centre : ndarray, shape (d,)
+        The centre of the bounding box.
+    scale : float
+        A power of two (1.0 for coincident points).
+
+    Examples
+    --------
+    >>> unit, centre, scale = to_unit_box(np.array([[0.0, 0], [3e200, 1e200]]))
+    >>> float(np.abs(unit).max()) < 1 <= 2 * float(np.abs(unit).max())
+    True
+    """
+    centre = points.min(axis=0) / 2 + points.max(axis=0) / 2
+    centred = points - centre
+    largest = float(np.abs(centred).max()) if centred.size else 0.0
+    if largest == 0.0:
+        return centred, centre, 1.0
+    exponent = int(np.frexp(largest)[1])
+    return np.ldexp(centred, -exponent), centre, float(np.ldexp(1.0, exponent))

@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import Delaunay, cKDTree
+from scipy.spatial import cKDTree
 
 from . import sampling
 from ..foundations import voronoi
@@ -106,32 +106,10 @@ def _delaunay_keeping_samples(points, n_samples):
     (its *coplanar* points). For the extra points (Voronoi vertices) that is
     harmless: one of a cluster of nearly equal Voronoi vertices stands for
     all (on 100,000 samples of a smooth curve Qhull drops a few hundred). A
-    dropped sample is not, so then this raises. (Joggling the input,
-    Qhull's option ``QJ``, is no cure: on such input Qhull raises the joggle
-    until the triangulation no longer separates the samples.)
-
-    This is the one Qhull call of the package outside
-    :func:`voronoi.delaunay`, which refuses *any* dropped point; it can move
-    there once ``voronoi.delaunay`` can be told that only the first
-    ``n_samples`` points must be vertices.
+    dropped sample is not, and :func:`voronoi.delaunay` then raises.
     """
-    simplices = Delaunay(points).simplices.astype(np.int64, copy=False)
-    used = np.zeros(len(points), dtype=bool)
-    used[simplices.ravel()] = True
-    missing = np.flatnonzero(~used[:n_samples])
-    if missing.size == 0:
-        return simplices
-    samples = points[:n_samples]
-    gap, _ = cKDTree(samples).query(samples[missing], k=2)
-    extent = float(np.linalg.norm(samples.max(axis=0) - samples.min(axis=0)))
-    raise ValueError(
-        f"Qhull left {missing.size} of the {n_samples} samples out of the "
-        "Delaunay triangulation of samples and Voronoi vertices (first: "
-        f"sample {int(missing[0])}, {gap[0, 1] / extent:.1e} times the "
-        "extent from its nearest neighbour): nearly coincident samples are "
-        "too close for double-precision Qhull. Merge them first, e.g. with "
-        "surfrec_edu.datasets.remove_duplicates(points, tol=...)"
-    )
+    tri = voronoi.delaunay(points, required=n_samples)
+    return tri.simplices.astype(np.int64, copy=False)
 
 
 def _unique_edges(simplices, n_keep=None):

@@ -29,7 +29,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import ConvexHull, Delaunay, cKDTree
 
-from .._validation import _as_index_array, as_delaunay_input, as_points
+from .._validation import _as_index_array, as_delaunay_input, as_integer, as_points
 from . import _qhull
 
 __all__ = [
@@ -55,7 +55,7 @@ __all__ = [
 # ----------------------------------------------------------------- Qhull entry
 
 
-def delaunay(points, *, qhull_options=None):
+def delaunay(points, *, qhull_options=None, required=None):
     """The Delaunay triangulation of 2D or 3D points, checked.
 
     A careful wrapper of ``scipy.spatial.Delaunay`` (Qhull [3]_), and with
@@ -79,11 +79,18 @@ def delaunay(points, *, qhull_options=None):
         ``"QJ"`` (joggle) perturbs the input so that Qhull never meets a
         degenerate configuration; the result then triangulates slightly moved
         points, and its simplices may be flat for the original ones.
+    required : int, optional
+        How many of the first points must be vertices (default: all). The
+        rest may be left out where Qhull finds them numerically coincident
+        with others: the crusts triangulate samples together with Voronoi
+        vertices or poles, of which one of a cluster of nearly equal ones
+        stands for all.
 
     Returns
     -------
     tri : scipy.spatial.Delaunay
-        Every input point is a vertex of some simplex. ``tri.points`` are
+        Every input point (or every one of the first ``required``) is a
+        vertex of some simplex. ``tri.points`` are
         the input coordinates; ``tri.simplices`` has shape ``(m, d + 1)``;
         ``tri.neighbors[s, j]`` is the simplex across the facet opposite
         vertex ``j`` of simplex ``s`` (-1 on the hull); ``find_simplex`` and
@@ -131,8 +138,10 @@ def delaunay(points, *, qhull_options=None):
     n = len(points)
     used = np.zeros(n, dtype=bool)
     used[tri.simplices.ravel()] = True
-    if not used.all():
-        missing = np.flatnonzero(~used)
+    required = n if required is None else as_integer(
+        required, "required", minimum=0, maximum=n)
+    if not used[:required].all():
+        missing = np.flatnonzero(~used[:required])
         raise ValueError(
             f"Qhull left {len(missing)} of the {n} points out of the "
             f"triangulation (first: index {int(missing[0])}), treating them "

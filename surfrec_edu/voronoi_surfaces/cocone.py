@@ -38,7 +38,7 @@ import numpy as np
 
 from . import manifold
 from ..foundations import voronoi
-from .._validation import as_number, as_reconstruction_input
+from .._validation import as_number, as_reconstruction_input, to_unit_box
 from .poles import poles as _poles
 
 __all__ = ["MEMORY_PER_POINT", "line_meets_cocone", "segment_meets_cocone",
@@ -317,7 +317,7 @@ def cocone(points, theta=np.pi / 8, *, extract_manifold=True, repair=True,
     theta = _check_theta(theta)
     points = as_reconstruction_input(points, what="cocone",
                                      bytes_per_point=MEMORY_PER_POINT)
-    centred = points - (points.min(axis=0) + points.max(axis=0)) / 2
+    centred, _, _ = to_unit_box(points)     # exact, so any scale works
     tri = voronoi.delaunay(centred)
     mask, edges = cocone_candidates(centred, theta, tri=tri)
     candidates = edges.facets[mask].astype(np.int64)

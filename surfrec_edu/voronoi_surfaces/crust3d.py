@@ -41,7 +41,7 @@ from scipy.spatial import cKDTree
 
 from . import manifold
 from ..foundations import voronoi
-from .._validation import as_number, as_reconstruction_input
+from .._validation import as_number, as_reconstruction_input, to_unit_box
 from .poles import poles as _poles
 
 __all__ = ["MEMORY_PER_POINT", "pole_set", "crust_candidates", "filter_by_normals", "CrustResult",
@@ -109,7 +109,8 @@ def crust_candidates(points, pole_data, *, merge_tol=1e-4):
     """
     extra = pole_set(points, pole_data, merge_tol=merge_tol)
     n = len(points)
-    tri = voronoi.delaunay(np.vstack([points, extra]))   # every point used
+    # every sample a vertex; of nearly equal poles one may stand for all
+    tri = voronoi.delaunay(np.vstack([points, extra]), required=len(points))
     simplices = np.asarray(tri.simplices, dtype=np.int64)
     # The triangle opposite corner j of a tetrahedron is a candidate when its
     # other three corners are samples; it is listed once, from the lower of
@@ -241,7 +242,7 @@ def crust(points, *, normal_filter=True, theta=np.pi / 8, trim=True,
     if normal_filter:
         theta = as_number(theta, "theta", low=0, high=np.pi / 3,
                           low_open=True, high_open=True)
-    centred = points - (points.min(axis=0) + points.max(axis=0)) / 2
+    centred, _, _ = to_unit_box(points)     # exact, so any scale works
     tri = voronoi.delaunay(centred)
     pole_data = _poles(centred, tri=tri)
     # Candidates: Delaunay triangles of samples and poles, all three samples.

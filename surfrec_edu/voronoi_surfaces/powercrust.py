@@ -70,10 +70,10 @@ from typing import NamedTuple
 import numpy as np
 from scipy import sparse
 from scipy.sparse import csgraph
-from scipy.spatial import ConvexHull, QhullError, cKDTree
+from scipy.spatial import cKDTree
 
 from ..foundations import voronoi
-from .._validation import as_points, as_reconstruction_input
+from .._validation import as_points, as_reconstruction_input, to_unit_box
 from .poles import poles as _poles
 
 __all__ = [
@@ -298,12 +298,7 @@ def _balls_input(centers, radii):
 def _lifted_hull(lifted, max_coplanar):
     """Qhull's convex hull of the lifted balls, checked."""
     k = len(lifted)
-    try:
-        hull = ConvexHull(lifted, qhull_options=_QHULL_OPTIONS)
-    except QhullError as error:
-        summary = " ".join(str(error).split("\n", 2)[:2]).strip()
-        raise ValueError(f"Qhull could not build the lifted hull of {k} "
-                         f"balls: {summary}") from None
+    hull = voronoi.convex_hull(lifted, qhull_options=_QHULL_OPTIONS)
     n_coplanar = len(hull.coplanar)
     if n_coplanar > max_coplanar:
         raise ValueError(
@@ -671,7 +666,8 @@ class PowerCrust(NamedTuple):
     is_corner : ndarray of bool, shape (p,)
         The box corners.
     diagram : PowerDiagram
-        The power diagram of the polar balls (centred coordinates).
+        The power diagram of the polar balls, in the unit box of
+        :func:`surfrec_edu._validation.to_unit_box` (centred and scaled).
     counts : dict
         Sizes of the stages.
     """
@@ -768,8 +764,7 @@ def power_crust(points, *, box_margin=1.0, merge_tol=1e-5):
     """
     points = as_reconstruction_input(points, what="power_crust", dim=(2, 3),
                                      bytes_per_point=MEMORY_PER_POINT)
-    shift = (points.min(axis=0) + points.max(axis=0)) / 2
-    centred = points - shift
+    centred, shift, scale = to_unit_box(points)   # exact, so any scale works
     balls = polar_balls(centred, box_margin=box_margin, merge_tol=merge_tol)
     diagram = power_diagram(balls.centers, balls.radii)
     labels = label_poles(balls, diagram.simplices, centred)
@@ -781,11 +776,11 @@ def power_crust(points, *, box_margin=1.0, merge_tol=1e-5):
 
     # The crust: the power faces between inner and outer balls.
     crust_faces = dual_faces(diagram, crossing)
-    vertices, faces = _compact(diagram.vertices + shift, crust_faces)
-    shape_faces = _inner_simplices(diagram, inside)
-    shape = PowerShape(*_compact(balls.centers + shift, shape_faces))
+    vertices, faces = _compact(diagram.vertices * scale + shift, crust_faces)
+    centers = balls.centers * scale + shift
+    shape = PowerShape(*_compact(centers, _inner_simplices(diagram, inside)))
     counts = _stage_counts(len(points), balls, diagram, labels, faces, shape)
-    return PowerCrust(vertices, faces, balls.centers + shift, balls.radii,
+    return PowerCrust(vertices, faces, centers, balls.radii * scale,
                       labels, shape, balls.sample_poles, balls.is_corner,
                       diagram, counts)
 
