@@ -44,9 +44,14 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .._validation import as_faces, as_points
-from ..foundations.mesh import Mesh, closest_points, walk_loops, connected_components, vertex_normals
+from .._validation import as_integer, as_number, as_positive
+from ..foundations.mesh import (Mesh, closest_points, connected_components,
+                                face_normals, vertex_normals, walk_loops)
 
 __all__ = [
+    "sample_spacing",
+    "default_tolerance",
+    "Peeling",
     "nearest_faces",
     "directed_boundary_loops",
     "remove_redundant",
@@ -83,21 +88,15 @@ def _check_distinct_faces(faces, name):
                          "same three vertices); remove the duplicates first")
 
 
-def _check_tolerance(tolerance):
-    try:
-        tolerance = float(tolerance)
-    except (TypeError, ValueError):
-        raise TypeError(f"tolerance must be a number, got {type(tolerance).__name__}") from None
-    if not np.isfinite(tolerance) or tolerance <= 0:
-        raise ValueError(f"tolerance must be a positive finite distance, got {tolerance}")
-    return tolerance
+def _check_tolerance(tolerance, meshes, name="tolerance"):
+    """A positive distance, or the default from the meshes' spacing."""
+    if tolerance is None:
+        return default_tolerance(meshes)
+    return as_positive(tolerance, name)
 
 
 def _check_angle(max_angle):
-    max_angle = float(max_angle)
-    if not 0 < max_angle <= np.pi:
-        raise ValueError(f"max_angle must be in (0, pi] radians, got {max_angle}")
-    return max_angle
+    return as_number(max_angle, "max_angle", low=0, high=np.pi, low_open=True)
 
 
 def _check_weights(weights, n, name):
@@ -109,6 +108,65 @@ def _check_weights(weights, n, name):
     if not np.all(np.isfinite(weights)) or np.any(weights < 0):
         raise ValueError(f"{name} must be finite and non-negative")
     return weights
+
+
+def sample_spacing(meshes):
+    """The sample spacing of range meshes: their median edge length.
+
+    Parameters
+    ----------
+    meshes : sequence of Mesh or (vertices, faces)
+
+    Returns
+    -------
+    float
+        The median length of every edge of every face (each face counted
+        with its three edges), 0 when the meshes have no faces.
+
+    Examples
+    --------
+    >>> from surfrec_edu import mesh
+    >>> round(sample_spacing([mesh.cube_mesh(size=2.0)]), 3)
+    2.0
+    """
+    lengths = [np.linalg.norm(v[f] - v[np.roll(f, 1, axis=1)], axis=2).ravel()
+               for v, f in meshes]
+    lengths = np.concatenate(lengths) if lengths else np.zeros(0)
+    return float(np.median(lengths)) if len(lengths) else 0.0
+
+
+#: The default tolerance, in sample spacings.
+TOLERANCE_SPACINGS = 2.0
+
+
+def default_tolerance(meshes):
+    """The distance within which two scans describe the same surface.
+
+    ``TOLERANCE_SPACINGS`` (2) times :func:`sample_spacing`: chapter 12's
+    rule. The tolerance must exceed the scans' disagreement (registration
+    error plus noise, a fraction of the spacing for registered scans) and
+    stay below the thickness of thin parts (many spacings on a scan that
+    resolves them); two spacings sit between the two (1.5 mm for the
+    full-resolution bunny scans, whose spacing is 0.77 mm).
+
+    Parameters
+    ----------
+    meshes : sequence of Mesh or (vertices, faces)
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If the meshes have no edge of positive length.
+    """
+    spacing = sample_spacing(meshes)
+    if not spacing > 0:
+        raise ValueError("the meshes have no edge of positive length: give the "
+                         "tolerance explicitly")
+    return TOLERANCE_SPACINGS * spacing
 
 
 # --------------------------------------------------------------------------- helpers
@@ -144,7 +202,7 @@ class _Edges:
         return flags
 
 
-class _Peeling:
+class Peeling:
     """One mesh's state during redundancy removal, updated incrementally.
 
     Only faces whose three vertices have a nearby face on the other mesh can
@@ -309,17 +367,10 @@ def _nearest_on(points, normals, other, other_normals, tolerance, cos_angle):
     return np.where(ok, face, -1)
 
 
-def _face_normals(vertices, faces):
-    p = vertices[faces]
-    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    length = np.linalg.norm(n, axis=1, keepdims=True)
-    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
-
-
 # --------------------------------------------------------------------------- step 1
 
 
-def remove_redundant(mesh_a, mesh_b, *, tolerance, max_angle=np.pi / 3,
+def remove_redundant(mesh_a, mesh_b, *, tolerance=None, max_angle=np.pi / 3,
                      max_rounds=10000):
     """Remove the triangles two meshes both have, from the boundaries inward.
 
@@ -339,16 +390,17 @@ def remove_redundant(mesh_a, mesh_b, *, tolerance, max_angle=np.pi / 3,
     nearest vertex); a vertex whose nearest face has been removed counts as
     not redundant (its nearest remaining point is then on the other mesh's
     boundary, or far). Each round then costs time in proportion to the
-    triangles that could still go (see ``_Peeling``).
+    triangles that could still go (see ``Peeling``).
 
     Parameters
     ----------
     mesh_a, mesh_b : Mesh or (vertices, faces)
         Meshes in one frame, oriented alike.
-    tolerance : float
+    tolerance : float, optional
         Distance within which a vertex counts as lying on the other mesh
         (keyword-only); a few sample spacings, below the thickness of the
-        thinnest part of the object.
+        thinnest part of the object. By default :func:`default_tolerance`
+        of the two meshes (twice their median edge length).
     max_angle : float, optional
         Largest angle in radians between a vertex normal and the normal of
         the other mesh's nearest face for the vertex to count as redundant;
@@ -380,15 +432,15 @@ def remove_redundant(mesh_a, mesh_b, *, tolerance, max_angle=np.pi / 3,
     """
     a = _as_mesh(mesh_a, "mesh_a")
     b = _as_mesh(mesh_b, "mesh_b")
-    tolerance = _check_tolerance(tolerance)
+    tolerance = _check_tolerance(tolerance, [a, b])
     cos_angle = np.cos(_check_angle(max_angle))
     # Each vertex's nearest face on the other mesh (-1: none close, alike).
     near_a = _nearest_on(a.vertices, vertex_normals(*a), b,
-                         _face_normals(*b), tolerance, cos_angle)
+                         face_normals(*b), tolerance, cos_angle)
     near_b = _nearest_on(b.vertices, vertex_normals(*b), a,
-                         _face_normals(*a), tolerance, cos_angle)
-    sides = [_Peeling(a.faces, len(a.vertices), near_a),
-             _Peeling(b.faces, len(b.vertices), near_b)]
+                         face_normals(*a), tolerance, cos_angle)
+    sides = [Peeling(a.faces, len(a.vertices), near_a),
+             Peeling(b.faces, len(b.vertices), near_b)]
     for _ in range(max_rounds):
         changed_a = sides[0].peel(sides[1])
         changed_b = sides[1].peel(sides[0])
@@ -407,10 +459,10 @@ def _discard_overlap(kept, trimmed, tolerance, cos_angle, max_rounds=20):
     faces = trimmed.faces
     kept_edges = _Edges(kept.faces, len(kept.vertices))
     kept_boundary = kept_edges.boundary_vertices(np.ones(len(kept.faces), dtype=bool))
-    kept_normals = _face_normals(*kept)
+    kept_normals = face_normals(*kept)
     alive = np.ones(len(faces), dtype=bool)
     edges = _Edges(faces, len(trimmed.vertices))
-    normals = _face_normals(trimmed.vertices, faces)
+    normals = face_normals(trimmed.vertices, faces)
     for _ in range(max_rounds):
         boundary = edges.boundary_vertices(alive)
         candidates = np.flatnonzero(alive & boundary[faces].any(axis=1))
@@ -518,7 +570,7 @@ def merge_walk(s, a, points):
     return triangles
 
 
-def clip(mesh_a, mesh_b, *, tolerance, max_angle=np.pi / 3, max_step=4):
+def clip(mesh_a, mesh_b, *, tolerance=None, max_angle=np.pi / 3, max_step=4):
     """Zip two meshes that meet along a seam into one mesh.
 
     The simple, honest variant of Turk and Levoy's clipping step described
@@ -546,9 +598,10 @@ def clip(mesh_a, mesh_b, *, tolerance, max_angle=np.pi / 3, max_step=4):
     mesh_a, mesh_b : Mesh or (vertices, faces)
         Meshes oriented alike, typically the output of
         :func:`remove_redundant`; ``mesh_a`` is kept whole.
-    tolerance : float
+    tolerance : float, optional
         The seam width: how far apart two boundaries may be and still be
-        zipped (keyword-only).
+        zipped (keyword-only). By default :func:`default_tolerance` of the
+        two meshes (twice their median edge length).
     max_angle : float, optional
         As in :func:`remove_redundant`.
     max_step : int, optional
@@ -582,74 +635,102 @@ def clip(mesh_a, mesh_b, *, tolerance, max_angle=np.pi / 3, max_step=4):
     """
     a = _as_mesh(mesh_a, "mesh_a")
     b = _as_mesh(mesh_b, "mesh_b")
-    tolerance = _check_tolerance(tolerance)
+    tolerance = _check_tolerance(tolerance, [a, b])
     cos_angle = np.cos(_check_angle(max_angle))
-    max_step = int(max_step)
-    if max_step < 1:
-        raise ValueError(f"max_step must be at least 1, got {max_step}")
+    max_step = as_integer(max_step, "max_step", minimum=1)
+    # 1. Discard b's boundary triangles lying over a's interior.
     b_faces = _discard_overlap(a, b, tolerance, cos_angle)
     offset = len(a.vertices)
     vertices = np.concatenate([a.vertices, b.vertices])
-    faces = [a.faces, b_faces + offset]
+    faces = np.concatenate([a.faces, b_faces + offset])
     loops_a = directed_boundary_loops(a.faces)
     loops_b = directed_boundary_loops(b_faces) if len(b_faces) else []
     if not loops_a or not loops_b:
-        return Mesh(vertices, np.concatenate(faces))
-    # Where each boundary vertex of a sits on its loop.
-    a_ids = np.concatenate(loops_a)
-    a_loop = np.concatenate([np.full(len(loop), k)
-                             for k, loop in enumerate(loops_a)])
-    a_pos = np.concatenate([np.arange(len(loop)) for loop in loops_a])
-    tree = cKDTree(a.vertices[a_ids])
+        return Mesh(vertices, faces)
+    # 2. Find the seam: pieces of b's loops facing a chain of a's boundary.
+    seams = _BoundaryIndex(loops_a, a.vertices, max_step)
+    # 3. Zip: a merge walk along each pair of chains; keep the triangles
+    #    that are short across and use no directed edge twice.
+    used = _DirectedEdges(faces, len(vertices), loops_a, loops_b, offset)
     strip = []
-    # Every directed half-edge may occur once: then each edge has at most two
-    # faces, oriented consistently, whatever the boundaries look like.
-    width = len(vertices)
-    all_faces = np.concatenate(faces)
-    seam_vertices = np.zeros(width, dtype=bool)
-    seam_vertices[a_ids] = True
-    seam_vertices[np.concatenate(loops_b) + offset] = True
-    all_faces = all_faces[seam_vertices[all_faces].any(axis=1)]
-    keys = all_faces[:, [0, 1, 2]] * width + all_faces[:, [1, 2, 0]]
-    half = set(keys.ravel().tolist())
     for loop in loops_b:
-        distance, nearest = tree.query(b.vertices[loop])
+        for piece, chain in seams.facing(b.vertices[loop], tolerance):
+            for tri in merge_walk(loop[piece] + offset, chain, vertices):
+                if used.add(tri, vertices, 2 * tolerance):
+                    strip.append(tri)
+    strip = np.array(strip, dtype=np.int64).reshape(-1, 3)
+    return Mesh(vertices, np.concatenate([faces, strip]))
+
+
+class _BoundaryIndex:
+    """Where each boundary vertex of one mesh sits on its loop, for finding
+    the chains that face another mesh's boundary."""
+
+    def __init__(self, loops, vertices, max_step):
+        self.loops, self.max_step = loops, max_step
+        self.ids = np.concatenate(loops)
+        self.loop = np.concatenate([np.full(len(loop), k)
+                                    for k, loop in enumerate(loops)])
+        self.pos = np.concatenate([np.arange(len(loop)) for loop in loops])
+        self.tree = cKDTree(vertices[self.ids])
+
+    def facing(self, points, tolerance):
+        """(piece, chain) pairs: indices into ``points`` (a boundary loop of
+        the other mesh, in order) and the facing chain of this boundary."""
+        distance, nearest = self.tree.query(points)
         for run in _runs(distance <= tolerance):
-            # Split the run where its nearest vertices of a leave their loop
-            # or stop walking backward along it in small steps.
+            # Split the run where its nearest vertices leave their loop or
+            # stop walking backward along it in small steps.
             near = nearest[run]
-            loop_id, pos = a_loop[near], a_pos[near]
-            sizes = np.array([len(loops_a[k]) for k in loop_id])
+            loop_id, pos = self.loop[near], self.pos[near]
+            sizes = np.array([len(self.loops[k]) for k in loop_id])
             step = (pos[:-1] - pos[1:]) % sizes[:-1]
             cut = np.flatnonzero((loop_id[:-1] != loop_id[1:])
-                                 | (step > max_step))
+                                 | (step > self.max_step))
             for piece in np.split(np.arange(len(run)), cut + 1):
-                if len(piece) < 2:
-                    continue
-                chain_loop = loops_a[loop_id[piece[0]]]
-                # a's chain runs from near the piece's end to near its start
-                start, stop = pos[piece[-1]], pos[piece[0]]
-                length = (stop - start) % len(chain_loop) + 1
-                if length > max_step * len(piece):
-                    continue
-                steps = (start + np.arange(length)) % len(chain_loop)
-                chain = chain_loop[steps]
-                s_chain = loop[run[piece]] + offset
-                for tri in merge_walk(s_chain, chain, vertices):
-                    keys = [tri[0] * width + tri[1], tri[1] * width + tri[2],
-                            tri[2] * width + tri[0]]
-                    p = vertices[list(tri)]
-                    cross = np.linalg.norm(p[:2] - p[2], axis=1).max()
-                    fresh = not any(key in half for key in keys)
-                    if cross <= 2 * tolerance and fresh:
-                        half.update(keys)
-                        strip.append(tri)
-    if strip:
-        faces.append(np.array(strip, dtype=np.int64))
-    return Mesh(vertices, np.concatenate(faces))
+                chain = self._chain(loop_id, pos, piece)
+                if chain is not None:
+                    yield run[piece], chain
+
+    def _chain(self, loop_id, pos, piece):
+        """The chain from near the piece's end back to near its start."""
+        if len(piece) < 2:
+            return None
+        chain_loop = self.loops[loop_id[piece[0]]]
+        start, stop = pos[piece[-1]], pos[piece[0]]
+        length = (stop - start) % len(chain_loop) + 1
+        if length > self.max_step * len(piece):
+            return None
+        return chain_loop[(start + np.arange(length)) % len(chain_loop)]
 
 
-def remove_slivers(vertices, faces, *, min_length, candidates=None):
+class _DirectedEdges:
+    """The directed half-edges in use near the seam: a strip triangle may use
+    each at most once, so every edge keeps at most two faces, consistently
+    oriented, whatever the boundaries look like."""
+
+    def __init__(self, faces, width, loops_a, loops_b, offset):
+        self.width = width
+        seam_vertices = np.zeros(width, dtype=bool)
+        seam_vertices[np.concatenate(loops_a)] = True
+        seam_vertices[np.concatenate(loops_b) + offset] = True
+        near = faces[seam_vertices[faces].any(axis=1)]
+        keys = near[:, [0, 1, 2]] * width + near[:, [1, 2, 0]]
+        self.half = set(keys.ravel().tolist())
+
+    def add(self, tri, vertices, max_cross):
+        """Take the triangle if its cross edges are short and its edges fresh."""
+        w = self.width
+        keys = [tri[0] * w + tri[1], tri[1] * w + tri[2], tri[2] * w + tri[0]]
+        p = vertices[list(tri)]
+        cross = np.linalg.norm(p[:2] - p[2], axis=1).max()
+        if cross <= max_cross and not any(key in self.half for key in keys):
+            self.half.update(keys)
+            return True
+        return False
+
+
+def remove_slivers(vertices, faces, *, min_length=None, candidates=None):
     """Collapse edges shorter than ``min_length``, keeping the mesh edge-manifold.
 
     Zipping can put a vertex of one mesh very close to a vertex of the
@@ -666,8 +747,9 @@ def remove_slivers(vertices, faces, *, min_length, candidates=None):
     ----------
     vertices : array_like, shape (n, 3)
     faces : array_like, shape (m, 3)
-    min_length : float
-        Edges shorter than this are collapsed where allowed (keyword-only).
+    min_length : float, optional
+        Edges shorter than this are collapsed where allowed (keyword-only);
+        by default a fifth of the mesh's :func:`sample_spacing`.
     candidates : array_like of int, shape (k,), optional
         Only edges of these faces are considered (for example the strip of
         :func:`clip`); all faces by default.
@@ -692,9 +774,9 @@ def remove_slivers(vertices, faces, *, min_length, candidates=None):
     """
     vertices = as_points(vertices, dim=3, min_points=0, name="vertices").copy()
     faces = as_faces(faces, n_vertices=len(vertices)).copy()
-    min_length = float(min_length)
-    if not min_length >= 0:
-        raise ValueError(f"min_length must be non-negative, got {min_length}")
+    if min_length is None:
+        min_length = 0.2 * sample_spacing([(vertices, faces)])
+    min_length = as_number(min_length, "min_length", low=0)
     pool = faces if candidates is None else faces[np.asarray(candidates, dtype=np.int64)]
     pairs = np.concatenate([pool[:, [0, 1]], pool[:, [1, 2]], pool[:, [2, 0]]])
     pairs = np.unique(np.sort(pairs, axis=1), axis=0)
@@ -750,7 +832,7 @@ def remove_slivers(vertices, faces, *, min_length, candidates=None):
 # --------------------------------------------------------------------------- step 3
 
 
-def consensus(vertices, faces, scans, *, tolerance, weights=None,
+def consensus(vertices, faces, scans, *, tolerance=None, weights=None,
               max_angle=np.pi / 3):
     """Move each vertex to the weighted average of the scans' surfaces there.
 
@@ -771,8 +853,10 @@ def consensus(vertices, faces, scans, *, tolerance, weights=None,
         The zippered mesh.
     scans : sequence of Mesh or (vertices, faces)
         The original meshes of all scans, in the same frame.
-    tolerance : float
-        How far a scan may be and still vote (keyword-only).
+    tolerance : float, optional
+        How far a scan may be and still vote (keyword-only). By default
+        :func:`default_tolerance` of the scans (twice their median edge
+        length).
     weights : sequence of array_like or None, optional
         Per scan, one non-negative confidence per scan vertex (for example
         :func:`surfrec_edu.range_images.confidence` at the scan's valid
@@ -801,9 +885,9 @@ def consensus(vertices, faces, scans, *, tolerance, weights=None,
     """
     vertices = as_points(vertices, dim=3, min_points=1, name="vertices")
     faces = as_faces(faces, n_vertices=len(vertices))
-    tolerance = _check_tolerance(tolerance)
-    cos_angle = np.cos(_check_angle(max_angle))
     scans = [_as_mesh(s, f"scans[{k}]") for k, s in enumerate(scans)]
+    tolerance = _check_tolerance(tolerance, scans)
+    cos_angle = np.cos(_check_angle(max_angle))
     if weights is None:
         weights = [None] * len(scans)
     if len(weights) != len(scans):
@@ -821,7 +905,7 @@ def consensus(vertices, faces, scans, *, tolerance, weights=None,
         found = face >= 0
         face = np.where(found, face, 0)
         closest = np.where(found[:, None], closest, x)
-        scan_normals = _face_normals(*scan)[face]
+        scan_normals = face_normals(*scan)[face]
         facing = np.einsum("ij,ij->i", n, scan_normals) >= cos_angle
         vote = (distance <= tolerance) & facing
         # Barycentric interpolation of the scan's weights at the closest point.
@@ -884,9 +968,9 @@ def _overlap(tree, points, tolerance):
     return float(np.mean(np.isfinite(distance)))
 
 
-def zipper(meshes, *, tolerance, weights=None, max_angle=np.pi / 3, seam=None,
-           sliver_length=None, consensus_geometry=True, min_component=50,
-           return_origin=False):
+def zipper(meshes, *, tolerance=None, weights=None, max_angle=np.pi / 3,
+           seam=None, sliver_length=None, consensus_geometry=True,
+           min_component=50, return_origin=False):
     """Zipper a list of overlapping meshes into one (Turk and Levoy 1994).
 
     Starting from the mesh that overlaps the others most, the mesh that
@@ -902,10 +986,12 @@ def zipper(meshes, *, tolerance, weights=None, max_angle=np.pi / 3, seam=None,
     ----------
     meshes : sequence of Mesh or (vertices, faces)
         At least one mesh, all in one frame and oriented alike.
-    tolerance : float
+    tolerance : float, optional
         Distance within which two meshes are taken to describe the same
         surface (keyword-only): a few sample spacings, above the
-        registration error, below the thickness of thin parts.
+        registration error, below the thickness of thin parts. By default
+        :func:`default_tolerance`: twice the median edge length of all the
+        meshes (chapter 12's rule; 1.5 mm for the full bunny scans).
     weights : sequence of array_like or None, optional
         Per mesh, one confidence per vertex, used by the consensus step.
     max_angle : float, optional
@@ -916,7 +1002,7 @@ def zipper(meshes, *, tolerance, weights=None, max_angle=np.pi / 3, seam=None,
         ``tolerance`` by default.
     sliver_length : float, optional
         Strip edges shorter than this are collapsed; by default a fifth of
-        the median edge length of the input.
+        the input's :func:`sample_spacing` (its median edge length).
     consensus_geometry : bool, optional
         Run the consensus step (default True).
     min_component : int, optional
@@ -946,10 +1032,47 @@ def zipper(meshes, *, tolerance, weights=None, max_angle=np.pi / 3, seam=None,
     >>> v, f = mesh.sphere_mesh(3)
     >>> top = (v, f[v[f].mean(axis=1)[:, 2] > -0.3])
     >>> bottom = (v, f[v[f].mean(axis=1)[:, 2] < 0.3])
-    >>> zv, zf = zipper([top, bottom], tolerance=0.15)
+    >>> zv, zf = zipper([top, bottom])
     >>> bool(mesh.is_edge_manifold(zf)), int(mesh.connected_components(zf).max()) + 1
     (True, 1)
     """
+    meshes, weights = _zipper_input(meshes, weights)
+    tolerance = _check_tolerance(tolerance, meshes)
+    seam = tolerance if seam is None else _check_tolerance(seam, meshes, "seam")
+    _check_angle(max_angle)
+    if sliver_length is None:
+        sliver_length = 0.2 * sample_spacing(meshes)
+    # Start from the mesh overlapping the others most; then, one at a time,
+    # add the mesh overlapping the merged result most.
+    order = _first_mesh(meshes, tolerance)
+    merged = meshes[order]
+    origin = _origin(order, len(merged.vertices))
+    strip = np.zeros(len(merged.faces), dtype=bool)  # faces made by zipping
+    remaining = [k for k in range(len(meshes)) if k != order]
+    while remaining:
+        k = remaining.pop(_most_overlapping(merged, meshes, remaining,
+                                            tolerance))
+        a, b = remove_redundant(merged, meshes[k], tolerance=tolerance,
+                                max_angle=max_angle)
+        zipped = clip(a, b, tolerance=seam, max_angle=max_angle)
+        strip = _strip_flags(merged, strip, a, zipped)
+        origin = np.concatenate([origin, _origin(k, len(b.vertices))])
+        merged, origin = _compact(zipped, origin)
+    vertices, faces = merged
+    if len(meshes) > 1 and sliver_length > 0:
+        vertices, faces = remove_slivers(vertices, faces,
+                                         min_length=sliver_length,
+                                         candidates=np.flatnonzero(strip))
+    faces = _drop_small_components(faces, min_component)
+    if consensus_geometry and len(meshes) > 1 and len(faces):
+        vertices = consensus(vertices, faces, meshes, tolerance=tolerance,
+                             weights=weights, max_angle=max_angle)
+    (vertices, faces), origin = _compact(Mesh(vertices, faces), origin)
+    return (vertices, faces, origin) if return_origin else (vertices, faces)
+
+
+def _zipper_input(meshes, weights):
+    """The checked meshes (no repeated triangle) and per-vertex weights."""
     if isinstance(meshes, Mesh) or not isinstance(meshes, (list, tuple)):
         raise TypeError("meshes must be a list of (vertices, faces) pairs")
     if len(meshes) == 0:
@@ -957,65 +1080,54 @@ def zipper(meshes, *, tolerance, weights=None, max_angle=np.pi / 3, seam=None,
     meshes = [_as_mesh(m, f"meshes[{k}]") for k, m in enumerate(meshes)]
     for k, m in enumerate(meshes):
         _check_distinct_faces(m.faces, f"meshes[{k}]")
-    tolerance = _check_tolerance(tolerance)
-    seam = tolerance if seam is None else _check_tolerance(seam)
-    _check_angle(max_angle)
     if weights is not None:
         if len(weights) != len(meshes):
             raise ValueError(f"weights has {len(weights)} entries "
                              f"for {len(meshes)} meshes")
         weights = [_check_weights(w, len(m.vertices), f"weights[{k}]")
                    for k, (m, w) in enumerate(zip(meshes, weights))]
-    if sliver_length is None:
-        lengths = np.concatenate([np.linalg.norm(v[f[:, 0]] - v[f[:, 1]], axis=1)
-                                  for v, f in meshes])
-        sliver_length = 0.2 * float(np.median(lengths))
+    return meshes, weights
 
-    # Order: the mesh overlapping the others most first, then greedily.
+
+def _first_mesh(meshes, tolerance):
+    """The index of the mesh whose vertices overlap the other meshes most."""
     trees = [cKDTree(m.vertices) for m in meshes]
-    remaining = list(range(len(meshes)))
     scores = [sum(_overlap(trees[j], meshes[i].vertices[::10], tolerance)
-                  for j in remaining if j != i) for i in remaining]
-    first = remaining.pop(int(np.argmax(scores)))
-    merged = meshes[first]
-    origin = _origin(first, len(merged.vertices))
-    strip = np.zeros(len(merged.faces), dtype=bool)  # faces made by zipping
-    while remaining:
-        tree = cKDTree(merged.vertices[np.unique(merged.faces)])
-        overlaps = [_overlap(tree, meshes[i].vertices[::10], tolerance)
-                    for i in remaining]
-        k = remaining.pop(int(np.argmax(overlaps)))
-        a, b = remove_redundant(merged, meshes[k], tolerance=tolerance,
-                                max_angle=max_angle)
-        zipped = clip(a, b, tolerance=seam, max_angle=max_angle)
-        # Strip faces use vertices of both meshes; a's faces keep their flag.
-        new = zipped.faces[len(a.faces):]
-        n_a = len(a.vertices)
-        strip = np.concatenate([
-            _faces_flag(merged.faces, strip, a.faces),
-            (new < n_a).any(axis=1) & (new >= n_a).any(axis=1)])
-        origin = np.concatenate([origin, _origin(k, len(b.vertices))])
-        merged, origin = _compact(zipped, origin)
+                  for j in range(len(meshes)) if j != i)
+              for i in range(len(meshes))]
+    return int(np.argmax(scores))
 
-    vertices, faces = merged
-    if len(meshes) > 1 and sliver_length > 0:
-        vertices, faces = remove_slivers(vertices, faces,
-                                         min_length=sliver_length,
-                                         candidates=np.flatnonzero(strip))
-    if min_component > 0 and len(faces):
-        labels = connected_components(faces)
-        sizes = np.bincount(labels)
-        if sizes.max() < min_component:
-            # Dropping them all would return an empty mesh as the answer.
-            raise ValueError(
-                "every component of the zippered mesh has fewer than "
-                f"min_component = {min_component} faces (the largest has "
-                f"{sizes.max()}): lower min_component for small meshes; "
-                "meshes that overlap zip into one piece with a tolerance "
-                "of a few sample spacings")
-        faces = faces[sizes[labels] >= min_component]
-    if consensus_geometry and len(meshes) > 1 and len(faces):
-        vertices = consensus(vertices, faces, meshes, tolerance=tolerance,
-                             weights=weights, max_angle=max_angle)
-    (vertices, faces), origin = _compact(Mesh(vertices, faces), origin)
-    return (vertices, faces, origin) if return_origin else (vertices, faces)
+
+def _most_overlapping(merged, meshes, remaining, tolerance):
+    """The position in ``remaining`` of the mesh overlapping ``merged`` most."""
+    tree = cKDTree(merged.vertices[np.unique(merged.faces)])
+    overlaps = [_overlap(tree, meshes[i].vertices[::10], tolerance)
+                for i in remaining]
+    return int(np.argmax(overlaps))
+
+
+def _strip_flags(merged, strip, a, zipped):
+    """Which faces of ``zipped`` the zipping made: ``a``'s faces keep their
+    flag from ``merged``; new faces using vertices of both meshes are strip."""
+    new = zipped.faces[len(a.faces):]
+    n_a = len(a.vertices)
+    return np.concatenate([
+        _faces_flag(merged.faces, strip, a.faces),
+        (new < n_a).any(axis=1) & (new >= n_a).any(axis=1)])
+
+
+def _drop_small_components(faces, min_component):
+    """The faces of components with at least ``min_component`` faces."""
+    if min_component <= 0 or not len(faces):
+        return faces
+    labels = connected_components(faces)
+    sizes = np.bincount(labels)
+    if sizes.max() < min_component:
+        # Dropping them all would return an empty mesh as the answer.
+        raise ValueError(
+            "every component of the zippered mesh has fewer than "
+            f"min_component = {min_component} faces (the largest has "
+            f"{sizes.max()}): lower min_component for small meshes; "
+            "meshes that overlap zip into one piece with a tolerance "
+            "of a few sample spacings")
+    return faces[sizes[labels] >= min_component]

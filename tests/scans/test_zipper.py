@@ -302,3 +302,31 @@ def test_nearest_faces_checks_k(k, error):
     v, f = _patch(0.0)
     with pytest.raises(error, match="k must be"):
         zipper.nearest_faces(v[:3] + 0.01, v, f, k=k)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_zipper_from_its_defaults_joins_caps_at_any_scale_and_pose(seed):
+    """No tolerance given: it comes from the spacing, so scale does not matter."""
+    rng = np.random.default_rng(seed)
+    scale = 10.0 ** rng.uniform(-3, 3)
+    R = Rotation.from_rotvec(rng.normal(size=3)).as_matrix()
+    shift = rng.normal(size=3) * scale
+    caps = [mesh.Mesh(scale * m.vertices @ R.T + shift, m.faces)
+            for m in _caps(subdivisions=3, rotation=rng.normal(scale=0.3, size=3))]
+    tolerance = zipper.default_tolerance(caps)
+    assert np.isclose(tolerance, 2 * zipper.sample_spacing(caps))
+    assert np.isclose(tolerance / scale, zipper.default_tolerance(_caps(3)) , rtol=0.2)
+    zv, zf = zipper.zipper(caps)
+    assert mesh.is_edge_manifold(zf) and mesh.is_oriented(zf)
+    assert _n_components(zf) == 1
+    radius = np.linalg.norm(zv - shift, axis=1) / scale
+    assert np.abs(radius - 1).max() < tolerance / scale   # within the tolerance
+    # Each step has the same default as the whole.
+    a, b = zipper.remove_redundant(*caps)
+    assert _n_components(zipper.clip(a, b).faces) == 1
+
+
+def test_zero_length_meshes_have_no_default_tolerance():
+    v = np.zeros((3, 3))
+    with pytest.raises(ValueError, match="tolerance"):
+        zipper.zipper([(v, [[0, 1, 2]])])
