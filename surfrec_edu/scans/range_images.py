@@ -27,6 +27,14 @@ from pathlib import Path
 
 import numpy as np
 
+from scipy.ndimage import distance_transform_edt
+
+from .._validation import as_faces
+from ..foundations import mesh
+from ..foundations.io import ply_vertex_arrays, read_ply_elements
+from ..foundations.mesh import vertex_normals
+from ._frames import check_pose, check_vector, real_array
+
 __all__ = [
     "RangeImage",
     "read_stanford_range_grid",
@@ -39,51 +47,9 @@ __all__ = [
     "triangulate",
     "pixel_normals",
     "confidence",
+    "grid_triangles",
     "EDGE_FACTOR",
 ]
-
-# Tolerances for "a rigid motion": the rotation block must be orthonormal to
-# this accuracy (a product of a few hundred rotations in float64 stays far
-# below it), and the last row exactly (0, 0, 0, 1) to it.
-_ORTHONORMAL_TOL = 1e-6
-
-
-def _real_array(values, name):
-    """``values`` as a float64 array; TypeError naming ``name`` if not real numbers."""
-    from .._validation import _as_numeric_array
-
-    return np.array(_as_numeric_array(values, name), dtype=np.float64)
-
-
-def _check_pose(pose, name="pose"):
-    pose = _real_array(pose, name)
-    if pose.shape != (4, 4):
-        raise ValueError(f"{name} must be a (4, 4) matrix, got shape {pose.shape}")
-    if not np.all(np.isfinite(pose)):
-        raise ValueError(f"{name} contains NaN or infinite values")
-    if not np.allclose(pose[3], [0, 0, 0, 1], rtol=0, atol=_ORTHONORMAL_TOL):
-        raise ValueError(f"{name} must have last row (0, 0, 0, 1), got {pose[3]}")
-    rotation = pose[:3, :3]
-    error = np.abs(rotation.T @ rotation - np.eye(3)).max()
-    if error > _ORTHONORMAL_TOL:
-        raise ValueError(
-            f"{name} is not a rigid motion: its 3x3 block is not orthonormal "
-            f"(|R^T R - I| = {error:.2g}); scaling and shearing are not allowed"
-        )
-    if np.linalg.det(rotation) < 0:
-        raise ValueError(f"{name} is not a rigid motion: its 3x3 block is a reflection (det -1)")
-    pose[3] = (0, 0, 0, 1)
-    return pose
-
-
-def _check_vector(vector, name):
-    vector = _real_array(vector, name)
-    if vector.shape != (3,):
-        raise ValueError(f"{name} must have shape (3,), got {vector.shape}")
-    if not np.all(np.isfinite(vector)):
-        raise ValueError(f"{name} contains NaN or infinite values")
-    return vector
-
 
 @dataclass(eq=False)
 class RangeImage:
@@ -168,14 +134,14 @@ class RangeImage:
         if not finite.any():
             raise ValueError("the range image has no valid pixels (every cell is NaN)")
         self.points = points
-        self.pose = _check_pose(self.pose)
-        direction = _check_vector(self.view_direction, "view_direction")
+        self.pose = check_pose(self.pose)
+        direction = check_vector(self.view_direction, "view_direction")
         length = np.linalg.norm(direction)
         if length == 0:
             raise ValueError("view_direction must not be the zero vector")
         self.view_direction = direction / length
         if self.sensor_origin is not None:
-            self.sensor_origin = _check_vector(self.sensor_origin, "sensor_origin")
+            self.sensor_origin = check_vector(self.sensor_origin, "sensor_origin")
             at_origin = np.all(points == self.sensor_origin, axis=2)
             if at_origin.any():
                 row, col = np.argwhere(at_origin)[0]
@@ -318,8 +284,8 @@ def rigid_pose(rotation, translation):
     ValueError
         If the shapes are wrong or the result is not a rigid motion.
     """
-    rotation = _real_array(rotation, "rotation")
-    translation = _real_array(translation, "translation")
+    rotation = real_array(rotation, "rotation")
+    translation = real_array(translation, "translation")
     if rotation.shape != (3, 3):
         raise ValueError(f"rotation must have shape (3, 3), got {rotation.shape}")
     if translation.shape != (3,):
@@ -327,7 +293,7 @@ def rigid_pose(rotation, translation):
     pose = np.eye(4)
     pose[:3, :3] = rotation
     pose[:3, 3] = translation
-    return _check_pose(pose)
+    return check_pose(pose)
 
 
 def _obj_info_int(header, key, path):
@@ -389,7 +355,6 @@ def read_stanford_range_grid(path, *, pose=None):
     >>> scan.shape, int(scan.valid.sum())  # doctest: +SKIP
     ((400, 512), 40256)
     """
-    from ..foundations.io import ply_vertex_arrays, read_ply_elements
 
     path = Path(path)
     header, elements = read_ply_elements(path)
@@ -682,7 +647,7 @@ def triangulate(range_image, *, max_edge=None, max_angle=np.deg2rad(75),
     if not max_edge > 0:
         raise ValueError(f"max_edge must be positive, got {max_edge}")
     vertices = range_image.valid_points()
-    faces = _grid_triangles(pixel_vertex_index(range_image), vertices)
+    faces = grid_triangles(pixel_vertex_index(range_image), vertices)
 
     # orient each triangle toward the scanner: n . (line of sight) < 0
     p0, p1, p2 = (vertices[faces[:, j]] for j in range(3))
@@ -706,12 +671,24 @@ def triangulate(range_image, *, max_edge=None, max_angle=np.deg2rad(75),
     return vertices, faces[keep]
 
 
-def _grid_triangles(index, vertices):
+def grid_triangles(index, vertices):
     """The triangles of every grid square, before orientation and tests.
 
     ``index`` (H, W) holds each cell's vertex (-1 where empty). A square
     ``a b / c d`` (a = (r, c), d = (r+1, c+1)) with four valid corners is
     cut along its shorter diagonal; one with three gives one triangle.
+
+    Parameters
+    ----------
+    index : ndarray of int, shape (H, W)
+        Each cell's vertex index, -1 at empty cells.
+    vertices : ndarray, shape (n, 3)
+        The vertices ``index`` points into.
+
+    Returns
+    -------
+    faces : ndarray of int64, shape (m, 3)
+        Not yet oriented, no edge test.
     """
     a, b = index[:-1, :-1].ravel(), index[:-1, 1:].ravel()
     c, d = index[1:, :-1].ravel(), index[1:, 1:].ravel()
@@ -754,8 +731,6 @@ def pixel_normals(range_image, *, faces=None):
     ValueError
         If ``faces`` does not index the valid points.
     """
-    from .._validation import as_faces
-    from ..foundations.mesh import vertex_normals
 
     _check_range_image(range_image)
     vertices = range_image.valid_points()
@@ -774,7 +749,7 @@ def pixel_normals(range_image, *, faces=None):
 
 def confidence(range_image, *, faces=None, boundary_taper=5.0,
                normals=None):
-    """Per-cell confidence weights: view angle times a taper toward the mesh boundary.
+    """Per-cell confidence: view angle times a taper toward the boundary.
 
     The weight of a cell is ``cos(theta) * taper``: ``theta`` the angle
     between the surface normal there and the reversed line of sight (a
@@ -821,10 +796,7 @@ def confidence(range_image, *, faces=None, boundary_taper=5.0,
     >>> float(w[0, 0]), float(w[1, 1]), float(w[6, 6])
     (0.0, 0.5, 1.0)
     """
-    from scipy.ndimage import distance_transform_edt
 
-    from ..foundations import mesh as _mesh
-    from .._validation import as_faces
 
     _check_range_image(range_image)
     boundary_taper = float(boundary_taper)
@@ -853,7 +825,7 @@ def confidence(range_image, *, faces=None, boundary_taper=5.0,
     used = np.zeros(len(vertices), dtype=bool)
     used[faces.ravel()] = True
     inside = used.copy()
-    inside[_mesh.boundary_edges(faces).ravel()] = False
+    inside[mesh.boundary_edges(faces).ravel()] = False
     if boundary_taper > 0:
         grid = np.zeros(valid.shape, dtype=bool)
         grid[valid] = inside

@@ -22,9 +22,11 @@ References
 import numpy as np
 
 from .._validation import as_faces, as_points
-from .range_images import RangeImage, _check_pose, _check_vector
+from ._frames import check_pose, check_vector
+from .range_images import RangeImage
 
-__all__ = ["simulate_range_scan", "scan_grid", "trace_implicit", "rasterize_mesh", "MAX_CELLS"]
+__all__ = ["simulate_range_scan", "scan_grid", "trace_implicit", "rasterize_mesh",
+           "rasterize_chunk", "MAX_CELLS"]
 
 #: Grid margin: the default pixel size leaves this fraction of the surface's
 #: extent empty on each side, so the silhouette lies inside the image.
@@ -171,7 +173,7 @@ def trace_implicit(surface, origins, direction):
         not three finite numbers, not all zero.
     """
     origins = as_points(origins, dim=3, min_points=0, name="origins")
-    direction = _check_vector(direction, "direction")
+    direction = check_vector(direction, "direction")
     length = np.linalg.norm(direction)
     if not length > 0:
         raise ValueError("direction must not be the zero vector")
@@ -287,7 +289,7 @@ def rasterize_mesh(vertices, faces, x, y):
     while start < len(todo):        # chunks of about _CHUNK candidates
         total = np.cumsum(counts[todo[start:]])
         stop = start + max(1, int(np.searchsorted(total, _CHUNK)))
-        _rasterize_chunk(tri, box, todo[start:stop], counts, x, y,
+        rasterize_chunk(tri, box, todo[start:stop], counts, x, y,
                          depth, seen)
         start = stop
     depth = np.where(np.isfinite(depth), depth, np.nan)
@@ -307,7 +309,7 @@ def _check_axis(values, name):
 _CHUNK = 2_000_000
 
 
-def _rasterize_chunk(tri, box, which, counts, x, y, depth, seen):
+def rasterize_chunk(tri, box, which, counts, x, y, depth, seen):
     """Test the cells of some triangles' boxes; keep the nearest hits."""
     cols = len(x)
     m = counts[which]
@@ -408,7 +410,7 @@ def simulate_range_scan(surface, *, pose=None, shape=(200, 200), pixel_size=None
     >>> bool((scan.valid_points()[:, 2] >= 0).all())  # only the upper half is visible
     True
     """
-    pose = np.eye(4) if pose is None else _check_pose(pose)
+    pose = np.eye(4) if pose is None else check_pose(pose)
     noise = float(noise)
     if not (np.isfinite(noise) and noise >= 0):
         raise ValueError(f"noise must be a non-negative standard deviation, got {noise}")

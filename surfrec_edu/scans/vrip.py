@@ -46,7 +46,9 @@ from scipy import ndimage
 
 from .._validation import as_points
 from . import range_images
+from .marching_cubes import isosurface
 from .range_images import RangeImage
+from .scanner import rasterize_mesh
 
 __all__ = [
     "MAX_VOXELS",
@@ -58,6 +60,9 @@ __all__ = [
     "depth_map",
     "line_of_sight_distance",
     "ramp_weight",
+    "CONSISTENT",
+    "contradicted_cells",
+    "accumulate",
     "integrate",
     "carve",
     "extraction_field",
@@ -241,44 +246,25 @@ def _viewing_rotation(image):
 
 
 def _rasterise(xy, z, values, triangles, shape):
-    """Depth (max z wins) and interpolated values of triangles on pixel centres."""
+    """Depth (max z wins) and interpolated values of triangles on pixel
+    centres: the scanner's z-buffer (:func:`scanner.rasterize_mesh`), then
+    the values interpolated over the triangle each pixel sees."""
     h, w = shape
-    t = xy[triangles]                                    # (m, 3, 2) pixel coordinates
-    lo = np.ceil(t.min(axis=1) - 1e-9).astype(np.int64)
-    hi = np.floor(t.max(axis=1) + 1e-9).astype(np.int64)
-    span = int(np.max(hi - lo + 1, initial=0))
-    a, e1, e2 = t[:, 0], t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+    points = np.column_stack([xy, z])
+    depth, face = rasterize_mesh(points, triangles, np.arange(w, dtype=np.float64),
+                                 np.arange(h, dtype=np.float64))
+    value = np.zeros(h * w)
+    covered = np.flatnonzero(face.ravel() >= 0)
+    corners = triangles[face.ravel()[covered]]            # (k, 3)
+    t = xy[corners]
+    pixel = np.column_stack([covered % w, covered // w]).astype(np.float64)
+    e1, e2, r = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0], pixel - t[:, 0]
     den = e1[:, 0] * e2[:, 1] - e2[:, 0] * e1[:, 1]
-    good = np.abs(den) > 1e-12
-    zs, vs = z[triangles], values[triangles]
-    pix, depth, value = [], [], []
-    for dy in range(span):
-        for dx in range(span):
-            px, py = lo[:, 0] + dx, lo[:, 1] + dy
-            take = good & (px <= hi[:, 0]) & (py <= hi[:, 1])
-            rx, ry = px - a[:, 0], py - a[:, 1]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                l1 = (rx * e2[:, 1] - e2[:, 0] * ry) / den
-                l2 = (e1[:, 0] * ry - rx * e1[:, 1]) / den
-            l0 = 1 - l1 - l2
-            take &= (l0 >= -1e-9) & (l1 >= -1e-9) & (l2 >= -1e-9)
-            take &= (px >= 0) & (px < w) & (py >= 0) & (py < h)
-            if not take.any():
-                continue
-            bary = np.stack([l0[take], l1[take], l2[take]], axis=1)
-            pix.append(py[take] * w + px[take])
-            depth.append(np.einsum("ij,ij->i", bary, zs[take]))
-            value.append(np.einsum("ij,ij->i", bary, vs[take]))
-    out_depth = np.full(h * w, np.nan)
-    out_value = np.zeros(h * w)
-    if pix:
-        pix, depth, value = np.concatenate(pix), np.concatenate(depth), np.concatenate(value)
-        order = np.lexsort((-depth, pix))                # per pixel, nearest first
-        first = np.unique(pix[order], return_index=True)[1]
-        chosen = order[first]
-        out_depth[pix[chosen]] = depth[chosen]
-        out_value[pix[chosen]] = value[chosen]
-    return out_depth.reshape(h, w), out_value.reshape(h, w)
+    l1 = (r[:, 0] * e2[:, 1] - e2[:, 0] * r[:, 1]) / den
+    l2 = (e1[:, 0] * r[:, 1] - r[:, 0] * e1[:, 1]) / den
+    bary = np.column_stack([1 - l1 - l2, l1, l2])
+    value[covered] = np.einsum("ij,ij->i", bary, values[corners])
+    return depth, value.reshape(h, w)
 
 
 def _check_image(image, name="range image"):
@@ -454,7 +440,8 @@ def line_of_sight_distance(dm, points, *, max_jump=None):
     Examples
     --------
     >>> grid = np.stack(np.meshgrid(np.arange(4.0), np.arange(3.0)), -1)
-    >>> dm = depth_map(RangeImage(np.concatenate([grid, np.ones((3, 4, 1))], 2)))
+    >>> points = np.concatenate([grid, np.ones((3, 4, 1))], 2)
+    >>> dm = depth_map(RangeImage(points))
     >>> d, c = line_of_sight_distance(dm, [[1.5, 1.2, 3.0], [1.5, 1.2, 0.0]])
     >>> d.tolist()
     [2.0, -1.0]
@@ -543,7 +530,17 @@ def _evaluate(coef, i, j, k):
     return (c0 + ci * i[:, None, None]) + (cj * j[None, :, None] + ck * k[None, None, :])
 
 
+#: The default carving rule: free pixels carve unless other scans contradict them.
+CONSISTENT = "consistent"
+
+
 def _carve_flags(carve_free, n):
+    """Per scan: True (trust free pixels), False, or CONSISTENT (check them)."""
+    if isinstance(carve_free, str):
+        if carve_free != CONSISTENT:
+            raise ValueError(f"carve_free must be True, False, {CONSISTENT!r} or one "
+                             f"flag per range image, got {carve_free!r}")
+        return [CONSISTENT] * n
     if isinstance(carve_free, (bool, np.bool_)):
         return [bool(carve_free)] * n
     flags = [bool(f) for f in carve_free]
@@ -559,77 +556,171 @@ def _frame_index(u, v, w, h):
     return row * np.int32(w + 2) + col
 
 
-def _accumulate(maps, grid, truncation, *, carve, carve_free=True,
-                chunk=1 << 20):
-    """One pass over the grid per scan: the band updates D and W, the rest
-    carves.
+def _projections(dm, grid):
+    """Affine coefficients of a scan's pixel (u, v), viewing z and grid cell
+    (row, column) in voxel indices."""
+    R, pixel = dm.rotation, dm.pixel
+    cu = _affine_in_index(grid, R[0] / pixel, -dm.offset[0] / pixel)
+    cv = _affine_in_index(grid, R[1] / pixel, -dm.offset[1] / pixel)
+    cz = _affine_in_index(grid, R[2], 0.0)
+    cell = dm.cell_map[:, :3] @ R          # (row, col) from world q
+    crow = _affine_in_index(grid, cell[0], dm.cell_map[0, 3])
+    ccol = _affine_in_index(grid, cell[1], dm.cell_map[1, 3])
+    return cu, cv, cz, crow, ccol
 
-    Every voxel is projected (affine maps, evaluated by broadcasting);
-    only those whose nearest pixel lies within the band get the bilinear
-    distance and a share of the running average.
-    """
+
+def _free_carving(dm, free, coefficients, i, j, k, ahead):
+    """Voxels of one slab on lines of sight through ``free`` cells that met
+    nothing, no deeper than the scanner is known to reach."""
+    H, Wc = free.shape
+    _, _, cz, crow, ccol = coefficients
+    free_map = np.pad(free, 1, constant_values=False).ravel()
+    # A line of sight that met nothing is free only as far as the
+    # scanner is known to reach: its farthest measured depth.
+    reach = np.float32(np.nanmin(dm.depth))
+    cells = _frame_index(_evaluate(ccol, i, j, k), _evaluate(crow, i, j, k), Wc, H)
+    return free_map[cells] & np.isnan(ahead) & (_evaluate(cz, i, j, k) >= reach)
+
+
+def _slabs(grid, chunk):
+    """Voxel index arrays (i, j, k) of slabs of about ``chunk`` voxels."""
     nx, ny, nz = grid.shape
-    D = np.zeros(grid.shape, dtype=np.float32)
-    W = np.zeros(grid.shape, dtype=np.float32)
-    empty = np.zeros(grid.shape, dtype=bool) if carve else None
-    Df, Wf = D.reshape(-1), W.reshape(-1)
     j = np.arange(ny, dtype=np.float32)
     k = np.arange(nz, dtype=np.float32)
     step = max(1, chunk // (ny * nz))
+    for start in range(0, nx, step):
+        yield start, np.arange(start, min(nx, start + step), dtype=np.float32), j, k
+
+
+def _padded_depth(dm):
+    return np.pad(dm.depth.astype(np.float32), 1, constant_values=np.nan).ravel()
+
+
+def _ahead(dm, coefficients, depth, i, j, k):
+    """Viewing z of the voxels, their pixel (u, v) and their height above the
+    surface on their nearest pixel (NaN: no surface)."""
+    h, w = dm.depth.shape
+    cu, cv, cz = coefficients[:3]
+    u, v, z = (_evaluate(c, i, j, k) for c in (cu, cv, cz))
+    return u, v, z, z - depth[_frame_index(u, v, w, h)]
+
+
+def contradicted_cells(dm, grid, D, W):
+    """Range grid cells whose line of sight crosses the inside of a surface
+    other scans saw (voxels with ``W > 0`` and ``D < 0``).
+
+    Such a cell met nothing, yet other scans saw surface on its line of
+    sight: it is a dropout (dark material, out of the scanner's working
+    range), not free space.
+    """
+    inside = np.argwhere((W > 0) & (D < 0))
+    if len(inside) == 0:
+        return np.zeros(dm.free.shape, dtype=bool)
+    world = grid.origin + grid.spacing * inside
+    cell = (world @ dm.rotation.T) @ dm.cell_map[:, :3].T + dm.cell_map[:, 3]
+    H, Wc = dm.free.shape
+    row, col = np.rint(cell).astype(np.int64).T
+    ok = (row >= 0) & (row < H) & (col >= 0) & (col < Wc)
+    hit = np.zeros(dm.free.shape, dtype=bool)
+    hit[row[ok], col[ok]] = True
+    # A voxel covers about (spacing / pixel)^2 cells: spread each hit over it.
+    reach = int(np.ceil(grid.spacing / dm.pixel))
+    return ndimage.maximum_filter(hit, size=2 * reach + 1)
+
+
+def accumulate(maps, grid, truncation, *, carve, carve_free=CONSISTENT,
+               chunk=1 << 20):
+    """The cumulative ``D`` and ``W`` and the carved voxels, scan by scan.
+
+    Every voxel is projected into each scan (affine maps, evaluated by
+    broadcasting); those within the band around the scan's surface get a
+    share of the running average, those well in front of it are empty.
+    Lines of sight that met nothing carve too: for scans trusted outright
+    (``True``) in the same pass; for checked ones (:data:`CONSISTENT`) in
+    a second pass, once every scan's ``D`` and ``W`` say where the surface
+    is (:func:`contradicted_cells`).
+
+    Parameters
+    ----------
+    maps : list of DepthMap
+    grid : Grid
+    truncation : float
+        The half-width of the band.
+    carve : bool
+        Label empty voxels.
+    carve_free : bool, "consistent" or sequence of them, optional
+        See :func:`carve`.
+    chunk : int, optional
+        Voxels evaluated at once (memory against speed).
+
+    Returns
+    -------
+    D, W : ndarray of float32, shape grid.shape
+    empty : ndarray of bool, shape grid.shape, or None without ``carve``
+    """
+    D = np.zeros(grid.shape, dtype=np.float32)
+    W = np.zeros(grid.shape, dtype=np.float32)
+    empty = np.zeros(grid.shape, dtype=bool) if carve else None
     flags = _carve_flags(carve_free, len(maps))
-    for dm, carve_free_space in zip(maps, flags):
-        h, w = dm.depth.shape
-        H, Wc = dm.free.shape
-        R, pixel = dm.rotation, dm.pixel
-        cu = _affine_in_index(grid, R[0] / pixel, -dm.offset[0] / pixel)
-        cv = _affine_in_index(grid, R[1] / pixel, -dm.offset[1] / pixel)
-        cz = _affine_in_index(grid, R[2], 0.0)
-        cell = dm.cell_map[:, :3] @ R          # (row, col) from world q
-        crow = _affine_in_index(grid, cell[0], dm.cell_map[0, 3])
-        ccol = _affine_in_index(grid, cell[1], dm.cell_map[1, 3])
-        # Look-ups through a one-pixel NaN (or False) frame: a voxel
-        # projecting outside the map reads the frame, so no masks.
-        depth = np.pad(dm.depth.astype(np.float32), 1,
-                       constant_values=np.nan).ravel()
-        free_map = np.pad(dm.free, 1, constant_values=False).ravel()
-        max_jump, slack = 5.0 * pixel, 2.0 * pixel
-        # A line of sight that met nothing is free only as far as the
-        # scanner is known to reach: its farthest measured depth.
-        reach = np.float32(np.nanmin(dm.depth))
+    for dm, trust_free in zip(maps, flags):
+        coefficients = _projections(dm, grid)
+        depth = _padded_depth(dm)
         # Carve from a little inside the band, so that no unseen shell
         # is left between the band and the carved space.
+        slack = 2.0 * dm.pixel
         front = np.float32(max(truncation - slack, 0.5 * truncation))
-        for start in range(0, nx, step):
-            i = np.arange(start, min(nx, start + step), dtype=np.float32)
-            u = _evaluate(cu, i, j, k)
-            v = _evaluate(cv, i, j, k)
-            z = _evaluate(cz, i, j, k)
-            ahead = z - depth[_frame_index(u, v, w, h)]  # NaN: no surface
-            with np.errstate(invalid="ignore"):
-                band = np.abs(ahead) <= truncation + slack
-            local = np.flatnonzero(band)
-            if len(local):
-                surface, conf = _bilinear(
-                    dm, u.ravel()[local].astype(np.float64),
-                    v.ravel()[local].astype(np.float64), max_jump)
-                d = z.ravel()[local] - surface
-                weight = conf * ramp_weight(d, truncation)
-                keep = weight > 0
-                ids = local[keep] + start * ny * nz
-                w_old, w_add = Wf[ids], weight[keep]
-                d = np.clip(d[keep], -truncation, truncation)
-                Df[ids] = (Df[ids] * w_old + d * w_add) / (w_old + w_add)
-                Wf[ids] = w_old + w_add
+        for start, i, j, k in _slabs(grid, chunk):
+            u, v, z, ahead = _ahead(dm, coefficients, depth, i, j, k)
+            _update_band(dm, D, W, start, (u, v, z, ahead), truncation)
             if carve:
                 with np.errstate(invalid="ignore"):
                     seen_through = ahead > front  # NEAR wins where W > 0
-                if carve_free_space:
-                    cells = _frame_index(_evaluate(ccol, i, j, k),
-                                         _evaluate(crow, i, j, k), Wc, H)
-                    seen_through |= (free_map[cells] & np.isnan(ahead)
-                                     & (z >= reach))
+                if trust_free is True:
+                    seen_through |= _free_carving(dm, dm.free, coefficients,
+                                                  i, j, k, ahead)
                 empty[start:start + len(i)] |= seen_through
+    if carve:
+        for dm, trust_free in zip(maps, flags):
+            if trust_free == CONSISTENT:
+                free = dm.free & ~contradicted_cells(dm, grid, D, W)
+                _carve_from(dm, grid, free, empty, chunk)
     return D, W, empty
+
+
+def _update_band(dm, D, W, start, projected, truncation):
+    """Add one scan's distances in the band to the running average of a slab
+    starting at voxel row ``start``."""
+    u, v, z, ahead = projected
+    ny, nz = D.shape[1:]
+    Df, Wf = D.reshape(-1), W.reshape(-1)
+    with np.errstate(invalid="ignore"):
+        band = np.abs(ahead) <= truncation + 2.0 * dm.pixel
+    local = np.flatnonzero(band)
+    if not len(local):
+        return
+    surface, conf = _bilinear(dm, u.ravel()[local].astype(np.float64),
+                              v.ravel()[local].astype(np.float64),
+                              5.0 * dm.pixel)
+    d = z.ravel()[local] - surface
+    weight = conf * ramp_weight(d, truncation)
+    keep = weight > 0
+    ids = local[keep] + start * ny * nz
+    w_old, w_add = Wf[ids], weight[keep]
+    d = np.clip(d[keep], -truncation, truncation)
+    Df[ids] = (Df[ids] * w_old + d * w_add) / (w_old + w_add)
+    Wf[ids] = w_old + w_add
+
+
+def _carve_from(dm, grid, free, empty, chunk):
+    """Mark the voxels on lines of sight through ``free`` cells as empty."""
+    if not free.any():
+        return
+    coefficients = _projections(dm, grid)
+    depth = _padded_depth(dm)
+    for start, i, j, k in _slabs(grid, chunk):
+        ahead = _ahead(dm, coefficients, depth, i, j, k)[3]
+        empty[start:start + len(i)] |= _free_carving(dm, free, coefficients,
+                                                     i, j, k, ahead)
 
 
 def integrate(range_images, grid, *, truncation=None, **depth_map_options):
@@ -671,11 +762,12 @@ def integrate(range_images, grid, *, truncation=None, **depth_map_options):
     """
     grid = _check_grid(grid)
     maps = _as_depth_maps(range_images, depth_map_options)
-    D, W, _ = _accumulate(maps, grid, _truncation(truncation, grid), carve=False)
+    D, W, _ = accumulate(maps, grid, _truncation(truncation, grid), carve=False)
     return D, W
 
 
-def carve(range_images, grid, *, truncation=None, carve_free=True, **depth_map_options):
+def carve(range_images, grid, *, truncation=None, carve_free=CONSISTENT,
+          **depth_map_options):
     """Space carving: the state of every voxel, unseen, empty or near the surface.
 
     A voxel is *near the surface* (:data:`NEAR`) where some scan gives it
@@ -688,11 +780,17 @@ def carve(range_images, grid, *, truncation=None, carve_free=True, **depth_map_o
     ----------
     range_images, grid, truncation, **depth_map_options
         As in :func:`integrate`.
-    carve_free : bool or sequence of bool, optional
-        Whether (each) scan carves along the lines of sight that met nothing.
-        Lines of sight through dropouts (dark or grazing surface) are not
-        free space: a scan with large dropouts can be kept from carving
-        from them. Carving in front of the surface is always done.
+    carve_free : bool, "consistent" or sequence of them, optional
+        Whether (each) scan carves along the lines of sight that met
+        nothing. Lines of sight through dropouts (dark material, or surface
+        outside the scanner's working range, such as the bunny's lower body
+        seen by the scans from above and below) are not free space. By
+        default (``"consistent"``, :data:`CONSISTENT`) a line of sight that
+        met nothing carves unless it crosses the inside of a surface the
+        other scans saw (``W > 0`` and ``D < 0``): the data decide which
+        empty pixels are dropouts (:func:`contradicted_cells`). ``True``
+        trusts every empty pixel, ``False`` none. Carving in front of the
+        surface is always done.
 
     Returns
     -------
@@ -701,7 +799,7 @@ def carve(range_images, grid, *, truncation=None, carve_free=True, **depth_map_o
     """
     grid = _check_grid(grid)
     maps = _as_depth_maps(range_images, depth_map_options)
-    _, W, empty = _accumulate(maps, grid, _truncation(truncation, grid), carve=True,
+    _, W, empty = accumulate(maps, grid, _truncation(truncation, grid), carve=True,
                               carve_free=carve_free)
     return _states(W, empty)
 
@@ -829,7 +927,7 @@ def _seen_faces(vertices, faces, grid, W):
 
 
 def merge(range_images, resolution=256, carve=True, fill_holes=True, *,
-          grid=None, truncation=None, carve_free=True, close=3,
+          grid=None, truncation=None, carve_free=CONSISTENT, close=3,
           margin=0.05, return_volumes=False, **depth_map_options):
     """Merge range images into one mesh (Curless and Levoy, 1996).
 
@@ -860,8 +958,10 @@ def merge(range_images, resolution=256, carve=True, fill_holes=True, *,
         By default ``Grid.fit`` of every scanned point with ``margin``.
     truncation : float, optional
         Half-width of the band; 4 voxels by default.
-    carve_free : bool or sequence of bool, optional
-        See :func:`carve`.
+    carve_free : bool, "consistent" or sequence of them, optional
+        See :func:`carve`. The default checks each empty pixel against the
+        other scans, which merges the ten bunny scans into one closed
+        genus-0 surface (trusting every empty pixel cuts tunnels).
     close : int, optional
         See :func:`extraction_field` (used only when filling holes).
     margin : float, optional
@@ -889,13 +989,38 @@ def merge(range_images, resolution=256, carve=True, fill_holes=True, *,
     >>> scans = datasets.load_bunny_scans()           # doctest: +SKIP
     >>> vertices, faces = merge(scans, resolution=128)  # doctest: +SKIP
     """
-    from .marching_cubes import isosurface
-
     if fill_holes and not carve:
         raise ValueError("fill_holes needs carve=True: without carving no "
                          "voxel is known to be empty, and the fill would "
                          "wrap the whole grid")
     maps = _as_depth_maps(range_images, depth_map_options)
+    grid = _merge_grid(maps, grid, resolution, margin)
+    truncation = _truncation(truncation, grid)
+    # 1-2. Cumulative distance and weight; the voxels seen to be empty.
+    D, W, empty = accumulate(maps, grid, truncation, carve=carve,
+                             carve_free=carve_free)
+    if empty is None:
+        empty = np.zeros(grid.shape, dtype=bool)
+    state = _states(W, empty)
+    # 3. The field whose zero set is the surface (holes filled: one solid).
+    field = extraction_field(D, W, state, truncation,
+                             close=close if fill_holes else 0)
+    if fill_holes:
+        field = clean_solid(_outside_border(field, truncation))
+    # 4. Its zero set.
+    vertices, faces = isosurface(field, 0.0, spacing=grid.spacing,
+                                 origin=grid.origin)
+    if not fill_holes and len(faces):
+        # Only what the scans saw: cells whose eight corners have weight.
+        vertices, faces = _keep_faces(vertices, faces,
+                                      _seen_faces(vertices, faces, grid, W))
+    if return_volumes:
+        return Merge(vertices, faces, grid, D, W, state, field, truncation)
+    return vertices, faces
+
+
+def _merge_grid(maps, grid, resolution, margin):
+    """The given grid, or one fitted to the scanned points; it must hold some."""
     points = np.concatenate([_map_points(dm) for dm in maps])
     if grid is None:
         grid = Grid.fit(points, resolution, margin=margin)
@@ -905,34 +1030,26 @@ def merge(range_images, resolution=256, carve=True, fill_holes=True, *,
     if not inside.all(axis=1).any():
         raise ValueError(f"the grid (from {grid.origin} to {upper}) contains "
                          f"none of the {len(points)} scanned points")
-    truncation = _truncation(truncation, grid)
-    D, W, empty = _accumulate(maps, grid, truncation, carve=carve,
-                              carve_free=carve_free)
-    if empty is None:
-        empty = np.zeros(grid.shape, dtype=bool)
-    state = _states(W, empty)
-    field = extraction_field(D, W, state, truncation,
-                             close=close if fill_holes else 0)
-    if fill_holes:
-        # The object lies inside the grid: its outermost layer is outside.
-        for axis in range(3):
-            index = [slice(None)] * 3
-            index[axis] = [0, -1]
-            index = tuple(index)
-            field[index] = np.maximum(field[index], np.float32(truncation))
-        field = clean_solid(field)
-    vertices, faces = isosurface(field, 0.0, spacing=grid.spacing,
-                                     origin=grid.origin)
-    if not fill_holes and len(faces):
-        # Only what the scans saw: cells whose eight corners have weight.
-        faces = faces[_seen_faces(vertices, faces, grid, W)]
-        used = np.unique(faces)
-        remap = np.full(len(vertices), -1, dtype=np.int64)
-        remap[used] = np.arange(len(used))
-        vertices, faces = vertices[used], remap[faces]
-    if return_volumes:
-        return Merge(vertices, faces, grid, D, W, state, field, truncation)
-    return vertices, faces
+    return grid
+
+
+def _outside_border(field, truncation):
+    """The object lies inside the grid: its outermost layer is outside."""
+    for axis in range(3):
+        index = [slice(None)] * 3
+        index[axis] = [0, -1]
+        index = tuple(index)
+        field[index] = np.maximum(field[index], np.float32(truncation))
+    return field
+
+
+def _keep_faces(vertices, faces, keep):
+    """The kept faces and the vertices they use, renumbered."""
+    faces = faces[keep]
+    used = np.unique(faces)
+    remap = np.full(len(vertices), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    return vertices[used], remap[faces]
 
 
 def _map_points(dm):
