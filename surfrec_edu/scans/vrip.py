@@ -612,6 +612,19 @@ def contradicted_cells(dm, grid, D, W):
     Such a cell met nothing, yet other scans saw surface on its line of
     sight: it is a dropout (dark material, out of the scanner's working
     range), not free space.
+
+    Parameters
+    ----------
+    dm : DepthMap
+    grid : Grid
+    D, W : ndarray, shape grid.shape
+        The cumulative distance and weight of all the scans.
+
+    Returns
+    -------
+    ndarray of bool, shape dm.free.shape
+        True at the range grid cells such a voxel projects to, spread over
+        the voxel's footprint (``spacing / pixel`` cells around).
     """
     inside = np.argwhere((W > 0) & (D < 0))
     if len(inside) == 0:

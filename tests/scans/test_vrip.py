@@ -217,8 +217,7 @@ def test_torus_with_its_hole_seen_keeps_genus_one():
 def bunny_merge():
     data_file("stanford_bunny/data/bun.conf")
     scans = datasets.load_bunny_scans(aligned=True)
-    turntable = [s.name.startswith("bun") for s in scans]
-    return vrip.merge(scans, resolution=128, carve_free=turntable)
+    return vrip.merge(scans, resolution=128)       # the default carving rule
 
 
 def test_bunny_merge_is_one_closed_genus_zero_surface_near_bun_zipper(bunny_merge):
@@ -298,3 +297,47 @@ def test_a_grid_that_misses_every_scan_is_refused():
 def test_clean_solid_checks_its_field(field, message):
     with pytest.raises(ValueError, match=message):
         vrip.clean_solid(field)
+
+
+def _with_dropout(scan, rng):
+    """The scan with a band of cells emptied from the image border to past
+    its middle, like surface outside the scanner's working range."""
+    points = scan.points.copy()
+    h, w = points.shape[:2]
+    start = int(rng.integers(w // 3, w // 2))
+    points[int(h * rng.uniform(0.3, 0.45)):, start:start + w // 4] = np.nan
+    return RangeImage(points, scan.pose, scan.view_direction, name="dropout")
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_default_carving_ignores_dropouts_that_other_scans_contradict(seed):
+    """A band of dropouts reaching the border looks like free space from its
+    own scan; the other scans saw surface there, so by default it does not
+    carve, and the merge stays one closed genus-0 solid (trusting every
+    empty pixel cuts into it)."""
+    rng = np.random.default_rng(seed)
+    shape = datasets.blob(variation=0.3, seed=seed)
+    turn = Rotation.from_rotvec(rng.normal(scale=0.4, size=3)).as_matrix()
+    poses = []
+    for pose in SIX:
+        moved = pose.copy()
+        moved[:3, :3] = turn @ pose[:3, :3]
+        poses.append(moved)
+    scans = [scanner.simulate_range_scan(shape, pose=p, shape=(48, 48),
+                                         seed=i) for i, p in enumerate(poses)]
+    scans[0] = _with_dropout(scans[0], rng)
+    grid_options = dict(resolution=40)
+    v, f, _, _, _, _, field, _ = vrip.merge(scans, return_volumes=True,
+                                            **grid_options)
+    assert mesh.is_closed(f) and mesh.genus(f) == 0
+    assert len(np.unique(mesh.connected_components(f))) == 1
+    trusting = vrip.merge(scans, carve_free=True, return_volumes=True,
+                          **grid_options)
+    # Trusting the dropouts carves part of the solid away.
+    assert np.count_nonzero(trusting.field < 0) < np.count_nonzero(field < 0)
+    assert np.median(np.abs(shape.implicit(v))) < 0.05
+
+
+def test_carve_free_refuses_an_unknown_rule():
+    with pytest.raises(ValueError, match="carve_free"):
+        vrip.merge([plane_scan(0.0)], resolution=16, carve_free="turntable")
