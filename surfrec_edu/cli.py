@@ -131,11 +131,11 @@ def _check_output(output, inputs, suffixes, what):
         if Path(name).resolve() == target:
             raise ValueError(f"refusing to write over the input {name}: "
                              "choose another output file")
+    if path.is_dir():
+        raise ValueError(f"{output} is a folder: give a file name")
     if path.suffix.lower() not in suffixes:
         raise ValueError(f"{output}: a {what} file must end in "
                          f"{', '.join(suffixes)} (got {path.suffix or 'no suffix'!r})")
-    if path.is_dir():
-        raise ValueError(f"{output} is a folder: give a file name")
     folder = path.parent
     if not folder.is_dir():
         raise ValueError(f"{output}: the folder {folder} does not exist")

@@ -198,3 +198,147 @@ def test_never_writes_over_an_input(sphere_file, capsys):
     assert cli.main(["reconstruct", str(path), str(path)]) == 2
     assert "refusing to write over the input" in capsys.readouterr().err
     assert path.read_bytes() == before
+
+
+# --------------------------------------------------------------- a careful user
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import surfrec_edu
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _one_line_error(capsys):
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("surfrec: error:"), err
+    return err[0]
+
+
+@pytest.mark.parametrize("name, problem", [
+    ("missing/out.ply", "does not exist"),
+    (".", "is a folder"),
+    ("out.stl", "must end in"),
+    ("out", "must end in"),
+])
+def test_output_paths_are_checked_before_any_work(name, problem, sphere_file,
+                                                  tmp_path, capsys, monkeypatch):
+    path, _ = sphere_file
+    monkeypatch.chdir(tmp_path)
+    # Nothing is read: the error comes before the first progress line.
+    assert cli.main(["reconstruct", str(path), name]) == 2
+    assert problem in _one_line_error(capsys)
+    assert cli.main(["register", str(path), str(path), "-o", name.replace(".ply", ".xyz")]) == 2
+    assert problem in _one_line_error(capsys)
+    assert cli.main(["merge", str(path), "-o", name]) == 2
+    assert problem in _one_line_error(capsys)
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write anywhere")
+def test_an_unwritable_folder_is_refused_before_any_work(sphere_file, tmp_path, capsys):
+    path, _ = sphere_file
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o500)
+    assert cli.main(["reconstruct", str(path), str(locked / "o.ply")]) == 2
+    assert "not writable" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_register_that_cannot_converge_exits_1_with_strict_json(n, tmp_path, capsys):
+    rng = np.random.default_rng(n)
+    target = rng.normal(size=(300, 3))
+    io.write_points(tmp_path / "target.xyz", target)
+    io.write_points(tmp_path / "source.xyz", target[:n] + 0.01)
+    status = cli.main(["register", str(tmp_path / "source.xyz"),
+                       str(tmp_path / "target.xyz"), "-o", str(tmp_path / "moved.xyz")])
+    captured = capsys.readouterr()
+    assert "NaN" not in captured.out and "Infinity" not in captured.out
+    if status != 2:                    # too few points may also be refused as input
+        report = json.loads(captured.out)           # strict: no NaN
+        assert status == (0 if report["converged"] else 1)
+        if not report["converged"]:
+            assert not (tmp_path / "moved.xyz").exists()
+            assert captured.err.strip().splitlines()[-1].startswith("surfrec: failed:")
+        for value in (report["rmse"], report["rotation_degrees"]):
+            assert value is None or np.isfinite(value)
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["--version"])
+    assert stop.value.code == 0
+    assert surfrec_edu.__version__ in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("command", ["merge", "register", "reconstruct", "info"])
+def test_a_subcommands_bad_flag_shows_that_subcommands_usage(command, capsys):
+    with pytest.raises(SystemExit) as stop:
+        cli.main([command, "a.ply", "b.ply", "-o", "c.ply", "--no-such-flag"][
+            :3 if command == "info" else 5] + ["--no-such-flag"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert f"usage: surfrec {command}" in err and "--no-such-flag" in err
+
+
+def test_the_report_times_every_stage(sphere_file, tmp_path, capsys):
+    path, _ = sphere_file
+    assert cli.main(["reconstruct", str(path), str(tmp_path / "o.ply"), "--method", "crust"]) == 0
+    captured = capsys.readouterr()
+    report = json.loads(captured.out)
+    assert 0 <= report["seconds"] <= report["total_seconds"]
+    for stage in ("reading", "reconstructing", "writing", "measuring"):
+        assert f"surfrec: {stage}" in captured.err
+
+
+# A child that stops in a chosen stage, so that a signal can reach it there.
+_CHILD = """
+import sys, time
+from surfrec_edu import cli
+from surfrec_edu.foundations import io
+stage = sys.argv[1]
+if stage == "reconstruct":
+    cli.reconstruct = lambda *a, **k: time.sleep(60)
+else:                                  # inside the write, the temporary file open
+    io.os.fsync = lambda fd: (print("surfrec: test: in the write", file=sys.stderr,
+                                    flush=True), time.sleep(60))
+sys.exit(cli.main(sys.argv[2:]))
+"""
+
+
+def _child(stage, argv, wait_for):
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    child = subprocess.Popen([sys.executable, "-c", _CHILD, stage, *argv], env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines = []
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        line = child.stderr.readline()
+        lines.append(line)
+        if wait_for in line or not line:
+            break
+    return child, lines
+
+
+@pytest.mark.parametrize("stage, wait_for", [("reconstruct", "reconstructing"),
+                                             ("write", "in the write")])
+@pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_signals_stop_cleanly_and_leave_no_temporary_file(stage, wait_for, signum, status,
+                                                          sphere_file, tmp_path):
+    path, _ = sphere_file
+    out = tmp_path / "out.ply"
+    child, lines = _child(stage, ["reconstruct", str(path), str(out), "--method", "crust"],
+                          wait_for)
+    assert wait_for in lines[-1], lines
+    child.send_signal(signum)
+    _, err = child.communicate(timeout=30)
+    assert child.returncode == status
+    rest = [line for line in err.strip().splitlines() if line]
+    assert len(rest) == 1 and rest[0] in ("surfrec: interrupted", "surfrec: terminated"), rest
+    assert "Traceback" not in err
+    assert not out.exists()
+    assert not list(tmp_path.glob(".*.tmp"))
