@@ -48,7 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+import surfrec_edu as _package
 from .course import editions
 from .datasets import remove_duplicates
 from .foundations import io, mesh
@@ -337,7 +337,7 @@ def _parser():
         prog="surfrec",
         description="The course's methods on your own point clouds, meshes and range scans.",
         epilog="Exit status: 0 success, 1 the method failed, 2 bad input, 130 interrupted.")
-    parser.add_argument("--version", action="version", version=f"surfrec {__version__}")
+    parser.add_argument("--version", action="version", version=f"surfrec {_package.__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
     _subcommand(commands, "methods", _cmd_methods, help="list the reconstruction methods")
     info = _subcommand(commands, "info", _cmd_info, help="what a point or mesh file holds (JSON)")

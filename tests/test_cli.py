@@ -160,6 +160,7 @@ def test_merge_the_stanford_scans(tmp_path, capsys):
     assert "merging 10 scans" in captured.err                  # progress on standard error
     vertices, faces = io.read_mesh(out)
     assert report["closed"] and report["n_components"] == 1 and len(faces) == report["n_faces"]
+    assert report["genus"] == 0                 # the default carving rule
     # The merge is the bunny: bun_zipper's vertices within a voxel (2.6 mm) of it.
     from surfrec_edu import datasets
 

@@ -948,7 +948,8 @@ def zipper(meshes, *, tolerance=None, weights=None, max_angle=np.pi / 3,
     >>> top = (v, f[v[f].mean(axis=1)[:, 2] > -0.3])
     >>> bottom = (v, f[v[f].mean(axis=1)[:, 2] < 0.3])
     >>> zv, zf = zipper([top, bottom])
-    >>> bool(mesh.is_edge_manifold(zf)), int(mesh.connected_components(zf).max()) + 1
+    >>> pieces = int(mesh.connected_components(zf).max()) + 1
+    >>> bool(mesh.is_edge_manifold(zf)), pieces
     (True, 1)
     """
     meshes, weights = _zipper_input(meshes, weights)
