@@ -14,7 +14,10 @@ rasterised orthographic range images, built once and timed separately):
   orthographic camera), with the same truncation distance;
 * ``merge``: :func:`vrip.merge` with carving, hole filling and marching
   cubes, against Open3D's integration plus ``extract_triangle_mesh`` (which
-  neither carves nor fills holes).
+  neither carves nor fills holes), with the turntable scans named by hand
+  (``carve_free=turntable``, comparable with earlier runs);
+* ``merge_default``: the same with the default carving rule, which checks
+  every empty pixel against the other scans (a second carving pass).
 
 Open3D's volume is cubic (256^3 voxels of the same size); ours fits the
 bunny's box (256 x 254 x 205). Open3D runs multi-threaded (OpenMP), ours is
@@ -86,6 +89,9 @@ def main():
     def ours_merge():
         return vrip.merge(maps, grid=grid, truncation=truncation, carve_free=turntable)
 
+    def ours_merge_default():       # the default carving rule: pixels checked
+        return vrip.merge(maps, grid=grid, truncation=truncation)
+
     def theirs(extract):
         volume = o3d.pipelines.integration.UniformTSDFVolume(
             length=grid.spacing * args.resolution, resolution=args.resolution,
@@ -95,10 +101,12 @@ def main():
             volume.integrate(image, intrinsic, extrinsic)
         return volume.extract_triangle_mesh() if extract else volume
 
-    times = {"ours_integrate": [], "ours_merge": [], "open3d_integrate": [], "open3d_merge": []}
-    merged = o3d_mesh = None
+    times = {"ours_integrate": [], "ours_merge": [], "ours_merge_default": [],
+             "open3d_integrate": [], "open3d_merge": []}
+    merged = default = o3d_mesh = None
     for _ in range(args.repeat):
         for key, func in [("ours_integrate", ours_integrate), ("ours_merge", ours_merge),
+                          ("ours_merge_default", ours_merge_default),
                           ("open3d_integrate", (lambda: theirs(False)) if o3d else None),
                           ("open3d_merge", (lambda: theirs(True)) if o3d else None)]:
             if func is None:
@@ -108,6 +116,8 @@ def main():
             times[key].append(time.perf_counter() - t0)
             if key == "ours_merge":
                 merged = value
+            if key == "ours_merge_default":
+                default = value
             if key == "open3d_merge":
                 o3d_mesh = value
     med = {k: statistics.median(v) for k, v in times.items() if v}
@@ -129,6 +139,8 @@ def main():
         "zipper_to_ours_median_mm": round(float(np.median(d)) * 1e3, 4),
         "zipper_to_ours_p99_mm": round(float(np.percentile(d, 99)) * 1e3, 4),
         "ours_area_farther_than_1mm": round(float(far), 4),
+        "default_rule_genus": int(mesh.genus(default[1])),
+        "default_rule_components": int(len(np.unique(mesh.connected_components(default[1])))),
     }
     if o3d is not None:
         result["ratio_integrate"] = round(med["ours_integrate"] / med["open3d_integrate"], 2)
