@@ -47,7 +47,8 @@ from .._validation import (as_faces, as_integer, as_number, as_points,
                            as_positive)
 from ._seams import BoundaryIndex, DirectedEdges
 from ..foundations.mesh import (Mesh, closest_points, connected_components,
-                                face_normals, vertex_normals, walk_loops)
+                                face_normals, unique_pairs, vertex_normals,
+                                walk_loops)
 
 __all__ = [
     "sample_spacing",
@@ -173,26 +174,13 @@ def default_tolerance(meshes):
 # --------------------------------------------------------------------------- helpers
 
 
-def _group(keys):
-    """Unique sorted keys and each key's group id (a sort-based ``np.unique``)."""
-    order = np.argsort(keys, kind="stable")
-    ordered = keys[order]
-    new = np.ones(len(keys), dtype=bool)
-    new[1:] = ordered[1:] != ordered[:-1]
-    inverse = np.empty(len(keys), dtype=np.int64)
-    inverse[order] = np.cumsum(new) - 1
-    return ordered[new], inverse
-
-
 class _Edges:
     """Each face's three undirected edges as ids, for fast boundary updates."""
 
     def __init__(self, faces, n_vertices):
         half = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-        lo, hi = half.min(axis=1), half.max(axis=1)
-        keys, inverse = _group(lo * n_vertices + hi)
+        self.ends, inverse = unique_pairs(half.min(axis=1), half.max(axis=1))
         self.face_edges = inverse.reshape(-1, 3)
-        self.ends = np.stack([keys // n_vertices, keys % n_vertices], axis=1)
         self.n_vertices = n_vertices
 
     def boundary_vertices(self, alive):
@@ -271,9 +259,8 @@ def directed_boundary_loops(faces):
     if len(faces) == 0:
         return []
     half = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    width = int(faces.max()) + 1
     # A boundary half-edge: its undirected edge is used once.
-    _, inverse = _group(half.min(axis=1) * width + half.max(axis=1))
+    _, inverse = unique_pairs(half.min(axis=1), half.max(axis=1))
     return walk_loops(half[np.bincount(inverse)[inverse] == 1], directed=True)
 
 
