@@ -29,7 +29,7 @@ import numpy as np
 
 from scipy.ndimage import distance_transform_edt
 
-from .._validation import as_faces
+from .._validation import as_faces, as_number
 from ..foundations import mesh
 from ..foundations.io import ply_vertex_arrays, read_ply_elements
 from ..foundations.mesh import vertex_normals
@@ -643,7 +643,7 @@ def triangulate(range_image, *, max_edge=None, max_angle=np.deg2rad(75),
                 "most adjacent valid cells hold the same point (grid "
                 "spacing 0), so the default max_edge (EDGE_FACTOR times "
                 "the spacing) is 0; give max_edge")
-    max_edge = float(max_edge)
+    max_edge = float(max_edge)     # inf allowed: no edge test
     if not max_edge > 0:
         raise ValueError(f"max_edge must be positive, got {max_edge}")
     vertices = range_image.valid_points()
@@ -799,10 +799,7 @@ def confidence(range_image, *, faces=None, boundary_taper=5.0,
 
 
     _check_range_image(range_image)
-    boundary_taper = float(boundary_taper)
-    if not boundary_taper >= 0:
-        raise ValueError("boundary_taper must be a non-negative number of "
-                         f"cells, got {boundary_taper}")
+    boundary_taper = as_number(boundary_taper, "boundary_taper", low=0)
     valid = range_image.valid
     vertices = range_image.valid_points()
     if faces is None:

@@ -21,7 +21,7 @@ References
 
 import numpy as np
 
-from .._validation import as_faces, as_points
+from .._validation import as_faces, as_number, as_points, as_positive
 from ._frames import check_pose, check_vector
 from .range_images import RangeImage
 
@@ -107,9 +107,7 @@ def scan_grid(extent_points, *, shape=(200, 200), pixel_size=None):
         pixel_size = max(size[0] / (cols - 1), size[1] / (rows - 1))
         if pixel_size == 0:
             raise ValueError("the surface projects to a single point; give pixel_size")
-    pixel_size = float(pixel_size)
-    if not (np.isfinite(pixel_size) and pixel_size > 0):
-        raise ValueError(f"pixel_size must be a positive number, got {pixel_size}")
+    pixel_size = as_positive(pixel_size, "pixel_size")
     x = centre[0] + (np.arange(cols) - (cols - 1) / 2) * pixel_size
     y = centre[1] + (np.arange(rows) - (rows - 1) / 2) * pixel_size
     if not ((np.diff(x) > 0).all() and (np.diff(y) > 0).all()):
@@ -411,12 +409,8 @@ def simulate_range_scan(surface, *, pose=None, shape=(200, 200), pixel_size=None
     True
     """
     pose = np.eye(4) if pose is None else check_pose(pose)
-    noise = float(noise)
-    if not (np.isfinite(noise) and noise >= 0):
-        raise ValueError(f"noise must be a non-negative standard deviation, got {noise}")
-    dropout = float(dropout)
-    if not 0 <= dropout < 1:
-        raise ValueError(f"dropout must be a fraction in [0, 1), got {dropout}")
+    noise = as_number(noise, "noise", low=0)
+    dropout = as_number(dropout, "dropout", low=0, high=1, high_open=True)
     if max_angle is not None:
         max_angle = float(max_angle)
         if not 0 < max_angle <= np.pi / 2:

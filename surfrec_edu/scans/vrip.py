@@ -44,7 +44,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy import ndimage
 
-from .._validation import as_points
+from .._validation import as_integer, as_number, as_points, as_positive
 from . import range_images
 from .marching_cubes import isosurface
 from .range_images import RangeImage
@@ -161,10 +161,8 @@ class Grid:
             all points coincide, or the grid would exceed ``MAX_VOXELS``.
         """
         points = as_points(points, dim=3, name="points")
-        if isinstance(resolution, (bool, np.bool_)) or int(resolution) != resolution or resolution < 2:
-            raise ValueError(f"resolution must be an integer of at least 2, got {resolution!r}")
-        if not margin >= 0:
-            raise ValueError(f"margin must be non-negative, got {margin!r}")
+        resolution = as_integer(resolution, "resolution", minimum=2)
+        margin = as_number(margin, "margin", low=0)
         lower, upper = points.min(axis=0), points.max(axis=0)
         longest = (upper - lower).max()
         if longest == 0:
@@ -348,10 +346,8 @@ def depth_map(image, *, pixel_size=None, max_edge=None, confidence=None, free_ma
             raise ValueError(f"range image {image.name!r} has no two neighbouring valid cells; "
                              "give pixel_size")
         pixel_size = float(np.median(steps))
-    if not pixel_size > 0:
-        raise ValueError(f"pixel_size must be positive, got {pixel_size!r}")
-    if max_edge is not None and not max_edge > 0:
-        raise ValueError(f"max_edge must be positive, got {max_edge!r}")
+    pixel_size = as_positive(pixel_size, "pixel_size")
+    max_edge = as_positive(max_edge, "max_edge", allow_none=True)
     _, faces = range_images.triangulate(image, max_edge=max_edge)
     if len(faces) == 0:
         raise ValueError(f"range image {image.name!r} has no triangle after the depth "
@@ -479,8 +475,7 @@ def ramp_weight(distance, truncation):
     >>> ramp_weight([-1.0, -0.75, -0.5, 0.0, 1.0, 1.5], 1.0).tolist()
     [0.0, 0.5, 1.0, 1.0, 1.0, 0.0]
     """
-    if not truncation > 0:
-        raise ValueError(f"truncation must be positive, got {truncation!r}")
+    truncation = as_positive(truncation, "truncation")
     d = np.asarray(distance, dtype=np.float64)
     with np.errstate(invalid="ignore"):
         ramp = np.clip((d + truncation) / (0.5 * truncation), 0.0, 1.0)
@@ -514,9 +509,9 @@ def _check_grid(grid):
 
 
 def _truncation(truncation, grid):
-    truncation = 4.0 * grid.spacing if truncation is None else float(truncation)
-    if not truncation > 0 or not np.isfinite(truncation):
-        raise ValueError(f"truncation must be positive, got {truncation!r}")
+    if truncation is None:
+        return 4.0 * grid.spacing
+    truncation = as_positive(truncation, "truncation")
     return truncation
 
 
