@@ -87,7 +87,8 @@ class _Stages:
 
     def _close(self):
         if self.current is not None:
-            self.seconds[self.current] = time.perf_counter() - self.stage_start
+            elapsed = time.perf_counter() - self.stage_start
+            self.seconds[self.current] = self.seconds.get(self.current, 0.0) + elapsed
             self.current = None
 
     def total(self):
@@ -302,10 +303,14 @@ def _cmd_merge(args):
     if args.resolution < 2:
         raise ValueError(f"--resolution must be at least 2, got {args.resolution}")
     scans = _read_scans(args.scans, args.conf, stages)
+    maps = []
+    for name, scan in zip(args.scans, scans):
+        stages("depth_maps", f"resampling {Path(name).name} into a depth map")
+        maps.append(vrip.depth_map(scan))
     carve_free = {"consistent": vrip.CONSISTENT, "all": True, "none": False}[args.carve]
     stages("merge", f"merging {len(scans)} scans into a grid of {args.resolution} "
                     f"voxels along the longest side (carving: {args.carve})")
-    vertices, faces = vrip.merge(scans, resolution=args.resolution, carve_free=carve_free)
+    vertices, faces = vrip.merge(maps, resolution=args.resolution, carve_free=carve_free)
     vertices, faces = _write_mesh(output, vertices, faces, stages)
     stages("summary", "measuring the mesh")
     keys = ["n_vertices", "n_faces", "n_components", "closed", "edge_manifold", "genus"]
