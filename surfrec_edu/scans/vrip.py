@@ -720,15 +720,37 @@ def _update_band(dm, D, W, start, projected, truncation):
 
 
 def _carve_from(dm, grid, free, empty, chunk):
-    """Mark the voxels on lines of sight through ``free`` cells as empty."""
+    """Mark the voxels on lines of sight through ``free`` cells as empty.
+
+    The same test as :func:`_free_carving`, evaluated only at the voxels
+    whose cell is free (most are not), with the same float32 arithmetic.
+    """
     if not free.any():
         return
-    coefficients = _projections(dm, grid)
+    h, w = dm.depth.shape
+    H, Wc = free.shape
+    cu, cv, cz, crow, ccol = _projections(dm, grid)
     depth = _padded_depth(dm)
+    free_map = np.pad(free, 1, constant_values=False).ravel()
+    reach = np.float32(np.nanmin(dm.depth))
+    ny, nz = grid.shape[1:]
+    flat = empty.reshape(-1)
     for start, i, j, k in _slabs(grid, chunk):
-        ahead = _ahead(dm, coefficients, depth, i, j, k)[3]
-        empty[start:start + len(i)] |= _free_carving(dm, free, coefficients,
-                                                     i, j, k, ahead)
+        cells = _frame_index(_evaluate(ccol, i, j, k), _evaluate(crow, i, j, k), Wc, H)
+        hit = np.flatnonzero(free_map[cells])
+        if not len(hit):
+            continue
+        ii, jj, kk = np.unravel_index(hit, (len(i), ny, nz))
+        u, v, z = (_evaluate_at(c, i[ii], j[jj], k[kk]) for c in (cu, cv, cz))
+        ahead = z - depth[_frame_index(u, v, w, h)]
+        carved = np.isnan(ahead) & (z >= reach)
+        flat[hit[carved] + start * ny * nz] = True
+
+
+def _evaluate_at(coef, i, j, k):
+    """:func:`_evaluate` at given voxels: the same float32 operations."""
+    c0, ci, cj, ck = (np.float32(c) for c in coef)
+    return (c0 + ci * i) + (cj * j + ck * k)
 
 
 def integrate(range_images, grid, *, truncation=None, **depth_map_options):

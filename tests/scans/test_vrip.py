@@ -341,3 +341,22 @@ def test_default_carving_ignores_dropouts_that_other_scans_contradict(seed):
 def test_carve_free_refuses_an_unknown_rule():
     with pytest.raises(ValueError, match="carve_free"):
         vrip.merge([plane_scan(0.0)], resolution=16, carve_free="turntable")
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_the_checked_carving_pass_equals_the_slab_wide_test(seed):
+    """The second carving pass evaluates only voxels over free cells; it marks
+    exactly what the slab-wide test of the first pass would."""
+    rng = np.random.default_rng(seed)
+    shape = datasets.blob(variation=0.3, seed=seed)
+    scans = [scanner.simulate_range_scan(shape, pose=p, shape=(40, 40), seed=i)
+             for i, p in enumerate(SIX)]
+    scans[0] = _with_dropout(scans[0], rng)
+    maps = [vrip.depth_map(s) for s in scans]
+    grid = vrip.Grid.fit(np.concatenate([vrip._map_points(m) for m in maps]), 36)
+    truncation = 4 * grid.spacing
+    D, W, fast = vrip.accumulate(maps, grid, truncation, carve=True)
+    free = [dm.free & ~vrip.contradicted_cells(dm, grid, D, W) for dm in maps]
+    images = [dm._replace(free=f) for dm, f in zip(maps, free)]
+    _, _, slow = vrip.accumulate(images, grid, truncation, carve=True, carve_free=True)
+    assert np.array_equal(fast, slow) and fast.any()
