@@ -621,11 +621,21 @@ def contradicted_cells(dm, grid, D, W):
         True at the range grid cells such a voxel projects to, spread over
         the voxel's footprint (``spacing / pixel`` cells around).
     """
+    return _contradicted(dm, grid, _inside_points(grid, D, W))
+
+
+def _inside_points(grid, D, W):
+    """World positions of the voxels just behind a seen surface."""
     inside = np.argwhere((W > 0) & (D < 0))
-    if len(inside) == 0:
+    return (grid.origin + grid.spacing * inside).astype(np.float32)
+
+
+def _contradicted(dm, grid, world):
+    """:func:`contradicted_cells` from the inside voxels' positions."""
+    if len(world) == 0:
         return np.zeros(dm.free.shape, dtype=bool)
-    world = grid.origin + grid.spacing * inside
-    cell = (world @ dm.rotation.T) @ dm.cell_map[:, :3].T + dm.cell_map[:, 3]
+    affine = dm.cell_map[:, :3] @ dm.rotation
+    cell = world @ affine.T.astype(np.float32) + dm.cell_map[:, 3].astype(np.float32)
     H, Wc = dm.free.shape
     row, col = np.rint(cell).astype(np.int64).T
     ok = (row >= 0) & (row < H) & (col >= 0) & (col < Wc)
@@ -687,10 +697,11 @@ def accumulate(maps, grid, truncation, *, carve, carve_free=CONSISTENT,
                     seen_through |= _free_carving(dm, dm.free, coefficients,
                                                   i, j, k, ahead)
                 empty[start:start + len(i)] |= seen_through
-    if carve:
+    if carve and CONSISTENT in flags:
+        inside = _inside_points(grid, D, W)
         for dm, trust_free in zip(maps, flags):
             if trust_free == CONSISTENT:
-                free = dm.free & ~contradicted_cells(dm, grid, D, W)
+                free = dm.free & ~_contradicted(dm, grid, inside)
                 _carve_from(dm, grid, free, empty, chunk)
     return D, W, empty
 
