@@ -734,7 +734,7 @@ def _carve_from(dm, grid, free, empty, chunk):
     """Mark the voxels on lines of sight through ``free`` cells as empty.
 
     The same test as :func:`_free_carving`, evaluated only at the voxels
-    whose cell is free (most are not), with the same float32 arithmetic.
+    not yet empty whose cell is free, with the same float32 arithmetic.
     """
     if not free.any():
         return
@@ -747,12 +747,17 @@ def _carve_from(dm, grid, free, empty, chunk):
     ny, nz = grid.shape[1:]
     flat = empty.reshape(-1)
     for start, i, j, k in _slabs(grid, chunk):
-        cells = _frame_index(_evaluate(ccol, i, j, k), _evaluate(crow, i, j, k), Wc, H)
-        hit = np.flatnonzero(free_map[cells])
+        # Only voxels not yet empty can change.
+        todo = np.flatnonzero(~flat[start * ny * nz:(start + len(i)) * ny * nz])
+        ii, jj, kk = np.unravel_index(todo, (len(i), ny, nz))
+        ii, jj, kk = i[ii], j[jj], k[kk]
+        cells = _frame_index(_evaluate_at(ccol, ii, jj, kk),
+                             _evaluate_at(crow, ii, jj, kk), Wc, H)
+        over = free_map[cells]
+        hit, ii, jj, kk = todo[over], ii[over], jj[over], kk[over]
         if not len(hit):
             continue
-        ii, jj, kk = np.unravel_index(hit, (len(i), ny, nz))
-        u, v, z = (_evaluate_at(c, i[ii], j[jj], k[kk]) for c in (cu, cv, cz))
+        u, v, z = (_evaluate_at(c, ii, jj, kk) for c in (cu, cv, cz))
         ahead = z - depth[_frame_index(u, v, w, h)]
         carved = np.isnan(ahead) & (z >= reach)
         flat[hit[carved] + start * ny * nz] = True
