@@ -21,10 +21,12 @@ References
 
 import numpy as np
 
-from .._validation import as_faces, as_points
-from .range_images import RangeImage, _check_pose, _check_vector
+from .._validation import as_faces, as_number, as_points, as_positive
+from ._frames import check_pose, check_vector
+from .range_images import RangeImage
 
-__all__ = ["simulate_range_scan", "scan_grid", "trace_implicit", "rasterize_mesh", "MAX_CELLS"]
+__all__ = ["simulate_range_scan", "scan_grid", "trace_implicit", "rasterize_mesh",
+           "rasterize_chunk", "MAX_CELLS"]
 
 #: Grid margin: the default pixel size leaves this fraction of the surface's
 #: extent empty on each side, so the silhouette lies inside the image.
@@ -105,9 +107,7 @@ def scan_grid(extent_points, *, shape=(200, 200), pixel_size=None):
         pixel_size = max(size[0] / (cols - 1), size[1] / (rows - 1))
         if pixel_size == 0:
             raise ValueError("the surface projects to a single point; give pixel_size")
-    pixel_size = float(pixel_size)
-    if not (np.isfinite(pixel_size) and pixel_size > 0):
-        raise ValueError(f"pixel_size must be a positive number, got {pixel_size}")
+    pixel_size = as_positive(pixel_size, "pixel_size")
     x = centre[0] + (np.arange(cols) - (cols - 1) / 2) * pixel_size
     y = centre[1] + (np.arange(rows) - (rows - 1) / 2) * pixel_size
     if not ((np.diff(x) > 0).all() and (np.diff(y) > 0).all()):
@@ -171,7 +171,7 @@ def trace_implicit(surface, origins, direction):
         not three finite numbers, not all zero.
     """
     origins = as_points(origins, dim=3, min_points=0, name="origins")
-    direction = _check_vector(direction, "direction")
+    direction = check_vector(direction, "direction")
     length = np.linalg.norm(direction)
     if not length > 0:
         raise ValueError("direction must not be the zero vector")
@@ -287,7 +287,7 @@ def rasterize_mesh(vertices, faces, x, y):
     while start < len(todo):        # chunks of about _CHUNK candidates
         total = np.cumsum(counts[todo[start:]])
         stop = start + max(1, int(np.searchsorted(total, _CHUNK)))
-        _rasterize_chunk(tri, box, todo[start:stop], counts, x, y,
+        rasterize_chunk(tri, box, todo[start:stop], counts, x, y,
                          depth, seen)
         start = stop
     depth = np.where(np.isfinite(depth), depth, np.nan)
@@ -307,7 +307,7 @@ def _check_axis(values, name):
 _CHUNK = 2_000_000
 
 
-def _rasterize_chunk(tri, box, which, counts, x, y, depth, seen):
+def rasterize_chunk(tri, box, which, counts, x, y, depth, seen):
     """Test the cells of some triangles' boxes; keep the nearest hits."""
     cols = len(x)
     m = counts[which]
@@ -408,13 +408,9 @@ def simulate_range_scan(surface, *, pose=None, shape=(200, 200), pixel_size=None
     >>> bool((scan.valid_points()[:, 2] >= 0).all())  # only the upper half is visible
     True
     """
-    pose = np.eye(4) if pose is None else _check_pose(pose)
-    noise = float(noise)
-    if not (np.isfinite(noise) and noise >= 0):
-        raise ValueError(f"noise must be a non-negative standard deviation, got {noise}")
-    dropout = float(dropout)
-    if not 0 <= dropout < 1:
-        raise ValueError(f"dropout must be a fraction in [0, 1), got {dropout}")
+    pose = np.eye(4) if pose is None else check_pose(pose)
+    noise = as_number(noise, "noise", low=0)
+    dropout = as_number(dropout, "dropout", low=0, high=1, high_open=True)
     if max_angle is not None:
         max_angle = float(max_angle)
         if not 0 < max_angle <= np.pi / 2:
