@@ -261,29 +261,6 @@ ENTRY_POINTS = ["poles", "voronoi_medial_axis", "estimate_local_feature_size",
                 "crust3d", "cocone", "power_crust"]
 
 
-#: Entry points that fail in this worktree, and why (the integrator routes
-#: their direct Qhull calls through voronoi.delaunay / convex_hull; the rest
-#: is arithmetic in those modules that overflows or underflows at extreme
-#: scales). Remove an entry when it passes.
-KNOWN_FAILING = {
-    "poles": "hull normals of the stand-in p+ are unit vectors of cross "
-             "products whose squared norms overflow/underflow at 1e+-150",
-    "estimate_local_feature_size": "k-d tree distances (sums of squares) "
-                                   "overflow/underflow at 1e+-300",
-    "crust": "crust2d calls scipy Delaunay directly (crust2d.py:108): Qhull "
-             "QH6019 at 1e-300, not a ValueError",
-    "nn_crust": "k-d tree neighbour distances overflow/underflow at 1e+-300",
-    "alpha_shape": "squared distances and alpha**2 overflow at 1e+-300",
-    "alpha_shape_3d": "squared distances and alpha**2 overflow at 1e+-150",
-    "crust3d": "crust3d calls scipy Delaunay directly (crust3d.py:95): "
-               "segmentation fault at 1e150, QH6019 at 1e-300",
-    "cocone": "squared lengths in the cocone test (cocone.py:80, 187) "
-              "overflow/underflow at 1e+-150",
-    "power_crust": "ConvexHull called directly (powercrust.py:273); an "
-                   "IndexError at 1e-300",
-}
-
-
 def run_entry_point(name, scales=SCALES, timeout=300):
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep
                + os.environ.get("PYTHONPATH", ""))
@@ -298,10 +275,7 @@ def run_entry_point(name, scales=SCALES, timeout=300):
     return done.returncode, rows, done.stderr[-2000:]
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(name, marks=pytest.mark.xfail(reason=KNOWN_FAILING[name],
-                                               strict=False))
-    if name in KNOWN_FAILING else name for name in ENTRY_POINTS])
+@pytest.mark.parametrize("name", ENTRY_POINTS)
 def test_entry_points_survive_every_scale(name):
     code, rows, stderr = run_entry_point(name)
     assert code is not None, f"{name} hung (more than the timeout)"

@@ -52,7 +52,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..foundations import voronoi
-from .._validation import as_delaunay_input
+from .._validation import as_delaunay_input, to_unit_box
 
 __all__ = [
     "AlphaFiltration",
@@ -525,4 +525,6 @@ def alpha_shape(points, alpha, *, singular=True):
     >>> len(alpha_shape(circle, 0.5)), len(alpha_shape(circle, np.inf))
     (30, 30)
     """
-    return alpha_filtration(points).shape(alpha, singular=singular)
+    unit, _, scale = to_unit_box(as_delaunay_input(points))   # exact
+    return alpha_filtration(unit).shape(_as_alpha(alpha) / scale,
+                                        singular=singular)

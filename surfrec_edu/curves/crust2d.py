@@ -40,7 +40,7 @@ from scipy.spatial import cKDTree
 
 from . import sampling
 from ..foundations import voronoi
-from .._validation import as_delaunay_input, as_edges
+from .._validation import as_delaunay_input, as_edges, to_unit_box
 
 __all__ = [
     "crust",
@@ -294,13 +294,12 @@ def crust_triangulation(points):
     """
     points = as_delaunay_input(points, dim=2)
     n = len(points)
-    middle = 0.5 * (points.min(axis=0) + points.max(axis=0))
-    local = points - middle
+    local, middle, scale = to_unit_box(points)     # exact: any scale works
     tri = voronoi.delaunay(local)
     vertices = clipped_voronoi_vertices(local, tri.simplices)
     simplices = _delaunay_keeping_samples(np.vstack([local, vertices]), n)
     edges = _unique_edges(simplices, n_keep=n)      # both ends samples
-    return middle, edges, vertices, simplices
+    return middle, edges, vertices * scale, simplices
 
 
 def crust(points):
@@ -413,10 +412,9 @@ def nn_crust(points, *, return_neighbours=False):
     >>> len(nn_crust(np.column_stack([np.cos(t), 0.5 * np.sin(t)])))
     12
     """
-    points = as_delaunay_input(points, dim=2)
+    points, _, _ = to_unit_box(as_delaunay_input(points, dim=2))  # exact
     n = len(points)
-    middle = 0.5 * (points.min(axis=0) + points.max(axis=0))
-    edges = voronoi.delaunay_edges(voronoi.delaunay(points - middle))
+    edges = voronoi.delaunay_edges(voronoi.delaunay(points))
     # Every Delaunay edge in both directions, sorted by start, then length,
     # then the other end's coordinates: the first row per start is the
     # nearest neighbour.

@@ -37,7 +37,8 @@ import weakref
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .._validation import as_delaunay_input, as_integer, as_number, as_positive
+from .._validation import (as_delaunay_input, as_integer, as_number,
+                           as_positive, to_unit_box)
 from ..foundations import voronoi
 
 __all__ = [
@@ -548,6 +549,6 @@ def estimate_local_feature_size(points):
     >>> bool(np.allclose(estimate_local_feature_size(points), 2.0))
     True
     """
-    points = as_delaunay_input(points, dim=2)
-    distance, _ = cKDTree(_voronoi_vertices(points)).query(points)
-    return distance
+    unit, _, scale = to_unit_box(as_delaunay_input(points, dim=2))  # exact
+    distance, _ = cKDTree(_voronoi_vertices(unit)).query(unit)
+    return distance * scale

@@ -414,7 +414,6 @@ def propagate_orientation(points, normals, k):
 
 
 #: The former private name, until chapter 10 calls propagate_orientation.
-_propagate = propagate_orientation
 
 def angle_errors(normals, reference, *, oriented=True):
     """Angles in radians between normals and reference normals, row by row.

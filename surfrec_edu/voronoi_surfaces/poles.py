@@ -29,7 +29,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..foundations import voronoi
-from .._validation import as_delaunay_input, as_points, as_positive
+from .._validation import as_delaunay_input, as_points, as_positive, to_unit_box
 
 __all__ = ["Poles", "poles", "segment_argmax", "hull_normals", "clip_poles",
            "angle_to_normals"]
@@ -289,6 +289,8 @@ def poles(points, *, far=2.0, tri=None):
     >>> bool(np.degrees(angle).max() < 10)
     True
     """
+    if tri is None:                 # in the unit box (exact), mapped back
+        return _poles_at_any_scale(points, far)
     points, far, tri = _pole_input(points, far, tri)
     n, d = points.shape
     centers, radii = voronoi.circumspheres(points, tri.simplices)
@@ -323,6 +325,28 @@ def poles(points, *, far=2.0, tri=None):
     return Poles(plus, minus, radius_plus, radius_minus, direction,
                  index_plus, index_minus, hull, clipped_plus, clipped_minus,
                  centers, radii, tri)
+
+
+def _poles_at_any_scale(points, far):
+    """:func:`poles` computed in the unit box, positions and radii mapped back.
+
+    Sums of squares of coordinates near 1e150 overflow and near 1e-150
+    underflow; in the unit box of :func:`_validation.to_unit_box` (an exact
+    power-of-two scale) they do neither, and the poles are the same.
+    """
+    points = as_delaunay_input(points)
+    unit, centre, scale = to_unit_box(points)
+    tri = voronoi.delaunay(points)
+    tri._points = unit              # the same triangulation, in the unit box
+    try:
+        result = poles(unit, far=far, tri=tri)
+    finally:
+        tri._points = points
+    return result._replace(
+        plus=result.plus * scale + centre, minus=result.minus * scale + centre,
+        radius_plus=result.radius_plus * scale,
+        radius_minus=result.radius_minus * scale,
+        centers=result.centers * scale + centre, radii=result.radii * scale)
 
 
 def _minus_directions(points, centers, index_minus, has_minus):
