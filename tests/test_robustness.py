@@ -978,15 +978,28 @@ def face_sets(draw):
 @given(face_sets())
 def test_hostile_mesh_helpers(case):
     vertices, faces, kind = case
-    hostile = kind in ("degenerate", "out of range", "negative", "float")
+    topology = ("edges", "boundary_edges", "boundary_loops", "nonmanifold_edges",
+                "nonmanifold_vertices", "is_edge_manifold", "is_vertex_manifold", "is_closed",
+                "is_oriented", "is_orientable", "orient", "connected_components",
+                "euler_characteristic", "genus")
+    if kind == "degenerate":
+        # Triangles that repeat a vertex (as common tools write them) are
+        # ignored by topology, with one warning; the rest is checked below on
+        # the proper triangles alone.
+        proper = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2])
+                       & (faces[:, 0] != faces[:, 2])]
+        for name in ("edges", "euler_characteristic", "is_closed", "boundary_edges"):
+            with pytest.warns(mesh.DegenerateFacesWarning, match="1 triangle"):
+                got, ok = _run(getattr(mesh, name), faces)
+            want, ok_proper = _run(getattr(mesh, name), proper)
+            assert ok == ok_proper and np.array_equal(np.asarray(got), np.asarray(want)), name
+        faces, kind = proper, "proper part of degenerate"
+    hostile = kind in ("out of range", "negative", "float")
     results = {}
-    for name in ("edges", "boundary_edges", "boundary_loops", "nonmanifold_edges",
-                 "nonmanifold_vertices", "is_edge_manifold", "is_vertex_manifold", "is_closed",
-                 "is_oriented", "is_orientable", "orient", "connected_components",
-                 "euler_characteristic", "genus"):
+    for name in topology:
         results[name], ok = _run(getattr(mesh, name), faces)
         if ok:
-            assert kind not in ("degenerate", "negative", "float"), f"{name} accepted {kind} faces"
+            assert kind not in ("negative", "float"), f"{name} accepted {kind} faces"
     for name in ("face_areas", "surface_area", "face_normals", "signed_volume", "triangle_quality",
                  "remove_unreferenced", "split_nonmanifold_vertices", "summary"):
         results[name], ok = _run(lambda f: getattr(mesh, name)(vertices, f), faces)

@@ -253,6 +253,19 @@ class RBFModel:
 
 
 def wendland_system(centres, support):
+    """The sparse interpolation matrix of the Wendland kernel on ``centres``.
+
+    Parameters
+    ----------
+    centres : ndarray, shape (n, 3)
+    support : float
+        The kernel's support radius: pairs farther apart get no entry.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, n)
+        ``A[i, j] = phi(|c_i - c_j|)``, symmetric, 1 on the diagonal.
+    """
     tree = cKDTree(centres)
     pairs = tree.query_pairs(support, output_type="ndarray")
     r = np.linalg.norm(centres[pairs[:, 0]] - centres[pairs[:, 1]], axis=1)

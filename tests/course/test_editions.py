@@ -138,4 +138,4 @@ def test_slide_types():
 def test_every_chapter_can_be_presented_as_slides(path):
     nb = json.loads(path.read_text(encoding="utf-8"))
     assert not editions.add_slide_metadata(nb), \
-        f"{path.name} lacks slide metadata: run `python -m surfrec_edu.editions slides notebooks/*.ipynb`"
+        f"{path.name} lacks slide metadata: run `python -m surfrec_edu.course.editions slides notebooks/*.ipynb`"
