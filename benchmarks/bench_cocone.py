@@ -22,10 +22,11 @@ import json
 import os
 import platform
 import statistics
-import time
 
 import numpy as np
 import scipy
+
+from harness import timed
 
 from surfrec_edu import datasets
 from surfrec_edu.foundations import mesh, voronoi
@@ -40,12 +41,6 @@ def load(spec):
     shape = {"ellipsoid": datasets.ellipsoid, "torus": datasets.torus,
              "double_torus": datasets.double_torus}[name]()
     return shape.sample(int(n or 20000), seed=0).points
-
-
-def timed(func):
-    start = time.perf_counter()
-    result = func()
-    return time.perf_counter() - start, result
 
 
 def stage_times(centred):

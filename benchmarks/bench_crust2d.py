@@ -27,10 +27,11 @@ Run: ``.venv/bin/python benchmarks/bench_crust2d.py [--repeat 3] [--n 100000]``
 import argparse
 import json
 import statistics
-import time
 
 import numpy as np
 from scipy.spatial import Delaunay, Voronoi
+
+from harness import timed
 
 from surfrec_edu import datasets
 from surfrec_edu.curves import crust2d
@@ -41,12 +42,6 @@ def curve_samples(n, seed=0):
     rng = np.random.default_rng(seed)
     s = (np.arange(n) + rng.uniform(-0.25, 0.25, n)) * (curve.length / n)
     return curve.point(curve.parameter_at(s))
-
-
-def timed(func):
-    start = time.perf_counter()
-    result = func()
-    return time.perf_counter() - start, result
 
 
 def dropped(simplices, n_required):

@@ -31,6 +31,8 @@ import numpy as np
 import scipy
 from scipy.spatial import Delaunay
 
+from harness import timed
+
 from surfrec_edu import datasets
 from surfrec_edu.foundations import mesh, voronoi
 from surfrec_edu.voronoi_surfaces import cocone, crust3d
@@ -44,13 +46,6 @@ def load(spec):
     shape = {"ellipsoid": datasets.ellipsoid, "torus": datasets.torus,
              "double_torus": datasets.double_torus}[name]()
     return shape.sample(int(n or 20000), seed=0).points
-
-
-def timed(func):
-    start, cpu = time.perf_counter(), time.process_time()
-    result = func()
-    timed.cpu = time.process_time() - cpu
-    return time.perf_counter() - start, result
 
 
 def describe(points, faces, extraction):

@@ -23,10 +23,11 @@ Run: ``.venv/bin/python benchmarks/bench_marching_cubes.py [--n 256] [--repeat 7
 import argparse
 import json
 import statistics
-import time
 import tracemalloc
 
 import numpy as np
+
+from harness import timed
 
 from surfrec_edu.scans.marching_cubes import isosurface, marching_cubes
 
@@ -46,11 +47,8 @@ def busy_field(n, sigma=1.5, seed=0):
 
 
 def median_time(func, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
+    """The median of ``repeat`` timed calls, and the times."""
+    times = [timed(func)[0] for _ in range(repeat)]
     return statistics.median(times), times
 
 

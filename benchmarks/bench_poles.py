@@ -17,7 +17,8 @@ Run: ``.venv/bin/python benchmarks/bench_poles.py [--repeat 5] [--points sphere:
 import argparse
 import json
 import statistics
-import time
+
+from harness import timed
 
 from surfrec_edu import datasets
 from surfrec_edu.foundations import voronoi
@@ -30,12 +31,6 @@ def load(spec):
     name, _, n = spec.partition(":")
     shape = {"ellipsoid": datasets.ellipsoid, "torus": datasets.torus}[name]()
     return shape.sample(int(n or 20000), seed=0).points
-
-
-def timed(func):
-    start = time.perf_counter()
-    result = func()
-    return time.perf_counter() - start, result
 
 
 def main():

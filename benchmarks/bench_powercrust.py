@@ -42,6 +42,8 @@ import numpy as np
 import scipy
 from scipy.spatial import ConvexHull
 
+from harness import timed
+
 from surfrec_edu import datasets
 from surfrec_edu.foundations import mesh, voronoi
 from surfrec_edu.voronoi_surfaces import powercrust
@@ -73,13 +75,6 @@ def lifted_hull(balls):
     lifted = np.column_stack([c, np.einsum("ij,ij->i", c, c) - r * r])
     lifted[:, -1] += (2 * powercrust.PERTURBATION * np.random.default_rng(0).random(len(r)) * r * r)
     return ConvexHull(lifted, qhull_options=powercrust._QHULL_OPTIONS)
-
-
-def timed(func):
-    start, cpu = time.perf_counter(), time.process_time()
-    result = func()
-    timed.cpu = time.process_time() - cpu
-    return time.perf_counter() - start, result
 
 
 def peak_rss_mb():

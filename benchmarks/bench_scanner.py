@@ -26,20 +26,15 @@ Run: ``.venv/bin/python benchmarks/bench_scanner.py [--repeat 5]``
 import argparse
 import json
 import statistics
-import time
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
+from harness import timed
+
 from surfrec_edu import datasets
 from surfrec_edu.foundations import normals
 from surfrec_edu.scans import range_images, scanner
-
-
-def once(func):
-    start = time.perf_counter()
-    value = func()
-    return time.perf_counter() - start, value
 
 
 def grid_floor(image):
@@ -109,7 +104,7 @@ def main():
     times = {name: [] for name in jobs}
     for _ in range(args.repeat):
         for name, job in jobs.items():
-            times[name].append(once(job)[0])
+            times[name].append(timed(job)[0])
     med = {name: statistics.median(t) for name, t in times.items()}
 
     report = {

@@ -29,9 +29,10 @@ Run: ``SURFREC_DATA=... .venv/bin/python benchmarks/bench_vrip.py [--repeat 3]``
 import argparse
 import json
 import statistics
-import time
 
 import numpy as np
+
+from harness import timed
 
 from surfrec_edu import datasets
 from surfrec_edu.foundations import mesh
@@ -70,9 +71,7 @@ def main():
 
     scans = datasets.load_bunny_scans(aligned=True)
     turntable = [s.name.startswith("bun") for s in scans]
-    start = time.perf_counter()
-    maps = [vrip.depth_map(s) for s in scans]
-    depth_maps_s = time.perf_counter() - start
+    depth_maps_s, maps = timed(lambda: [vrip.depth_map(s) for s in scans])
     points = np.concatenate([vrip._map_points(dm) for dm in maps])
     grid = vrip.Grid.fit(points, args.resolution)
     truncation = 4 * grid.spacing
@@ -111,9 +110,8 @@ def main():
                           ("open3d_merge", (lambda: theirs(True)) if o3d else None)]:
             if func is None:
                 continue
-            t0 = time.perf_counter()
-            value = func()
-            times[key].append(time.perf_counter() - t0)
+            seconds, value = timed(func)
+            times[key].append(seconds)
             if key == "ours_merge":
                 merged = value
             if key == "ours_merge_default":

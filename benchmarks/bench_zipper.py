@@ -23,20 +23,15 @@ Prints one JSON object. Run: ``.venv/bin/python benchmarks/bench_zipper.py [--re
 import argparse
 import json
 import statistics
-import time
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+from harness import timed
+
 from surfrec_edu import datasets
 from surfrec_edu.foundations import mesh
 from surfrec_edu.scans import range_images, zipper
-
-
-def timed(func):
-    start = time.perf_counter()
-    value = func()
-    return time.perf_counter() - start, value
 
 
 def prepare(step):

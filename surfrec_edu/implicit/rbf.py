@@ -296,6 +296,22 @@ def fit_wendland(centres, values, support, tolerance):
 
 
 def fit_triharmonic(centres, values):
+    """Weights of the triharmonic interpolant ``sum w_i |x - c_i|^3 + a . (1, x)``.
+
+    Solves the dense symmetric system with the linear polynomial's side
+    conditions ``sum w_i = 0``, ``sum w_i c_i = 0``.
+
+    Parameters
+    ----------
+    centres : ndarray, shape (n, 3)
+    values : ndarray, shape (n,)
+
+    Returns
+    -------
+    weights : ndarray, shape (n,)
+    polynomial : ndarray, shape (4,)
+        The constant and linear coefficients.
+    """
     n = len(centres)
     P = np.c_[np.ones(n), centres]
     system = np.zeros((n + 4, n + 4))
