@@ -296,7 +296,7 @@ def fit_wendland(centres, values, support, tolerance):
 
 
 def fit_triharmonic(centres, values):
-    """Weights of the triharmonic interpolant ``sum w_i |x - c_i|^3 + a . (1, x)``.
+    """Weights of ``f(x) = sum w_i |x - c_i|^3 + a . (1, x)`` at the values.
 
     Solves the dense symmetric system with the linear polynomial's side
     conditions ``sum w_i = 0``, ``sum w_i c_i = 0``.
