@@ -982,7 +982,7 @@ def merge(range_images, resolution=256, carve=True, fill_holes=True, *,
     (:func:`carve`) in the same pass; 3. the extraction field
     (:func:`extraction_field`), cleaned to one solid (:func:`clean_solid`)
     when filling holes; 4. its zero set by
-    :func:`surfrec_edu.marching_cubes.marching_cubes`. Without hole filling,
+    :func:`surfrec_edu.scans.marching_cubes.isosurface`. Without hole filling,
     only triangles in cells whose eight corners all have weight are kept: the
     surface the scans saw, with holes where they saw nothing.
 
