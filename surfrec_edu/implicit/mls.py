@@ -124,7 +124,8 @@ def _neighbours(tree, query, h, cutoff, count):
     d2 = np.where(found, distance, 0.0) ** 2
     # relative to the nearest sample: the same ratios w_i / sum w_j, and no
     # underflow to 0 / 0 far from the data
-    w = np.where(found, np.exp(-(d2 - d2[:, :1]) / h**2), 0.0)
+    # (the exponent is <= 0 where found, -inf elsewhere: exp cannot overflow)
+    w = np.exp(np.where(found, d2[:, :1] - d2, -np.inf) / h**2)
     return w, np.where(found, index, 0)
 
 
