@@ -334,9 +334,9 @@ def _poles_at_any_scale(points, far):
     underflow; in the unit box of :func:`_validation.to_unit_box` (an exact
     power-of-two scale) they do neither, and the poles are the same.
     """
-    points = as_delaunay_input(points)
+    tri = voronoi.delaunay(points)  # checks the points once
+    points = tri.points
     unit, centre, scale = to_unit_box(points)
-    tri = voronoi.delaunay(points)
     tri._points = unit              # the same triangulation, in the unit box
     try:
         result = poles(unit, far=far, tri=tri)
